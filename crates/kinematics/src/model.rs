@@ -299,6 +299,23 @@ impl Model {
         )
     }
 
+    /// Maps unit fractions `u ∈ [0, 1)` (one per joint) onto the joint ranges; continuous
+    /// joints map onto [−π, π). Used to draw uniform in-limit configurations.
+    #[must_use]
+    pub fn configuration_from_unit(&self, u: &[f64]) -> Vec<f64> {
+        self.joints
+            .iter()
+            .zip(u)
+            .map(|(j, &u)| {
+                if j.limits.is_continuous() {
+                    -std::f64::consts::PI + 2.0 * std::f64::consts::PI * u
+                } else {
+                    j.limits.lower + (j.limits.upper - j.limits.lower) * u
+                }
+            })
+            .collect()
+    }
+
     /// Total mass (kg).
     #[must_use]
     pub fn total_mass(&self) -> f64 {
@@ -348,8 +365,10 @@ fn build_capsules(joints: &[Joint], last_from_tool: &Se3) -> Vec<LinkCapsule> {
         }
         seg_len += j.length;
     }
-    if let Some(last) = joints.len().checked_sub(1) {
-        if seg_len > 0.0 {
+    if let Some(last) = joints.len().checked_sub(1)
+        && seg_len > 0.0
+    {
+        {
             capsules.push(LinkCapsule {
                 name: format!("link{}", capsules.len() + 1),
                 start,

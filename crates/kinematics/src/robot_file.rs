@@ -293,8 +293,10 @@ fn module(
         ("joint", m.joint.as_ref().map(Spanned::span)),
     ];
     for (name, span) in &present {
-        if let Some(span) = span {
-            if !allowed.contains(name) {
+        if let Some(span) = span
+            && !allowed.contains(name)
+        {
+            {
                 return Err(ctx.error(
                     span.clone(),
                     format!("{key}.{name}"),

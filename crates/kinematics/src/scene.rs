@@ -116,6 +116,9 @@ impl Obstacle {
                     )));
                 }
                 let pts: Vec<DVec3> = points.iter().map(|p| DVec3::from_array(*p)).collect();
+                if !spans_volume(&pts) {
+                    return Err(bad("the points span no volume (all coplanar)".into()));
+                }
                 let hull = ConvexPolyhedron::from_convex_hull(&pts)
                     .ok_or_else(|| bad("the points span no volume (degenerate hull)".into()))?;
                 SharedShape::new(hull)
@@ -161,6 +164,93 @@ impl Obstacle {
         let d = (proj.point - x).length();
         (if proj.is_inside { -d } else { d }, proj.point)
     }
+}
+
+/// Whether the points are not all coplanar (relative tolerance 1e-9 of their extent).
+fn spans_volume(pts: &[DVec3]) -> bool {
+    let p0 = pts[0];
+    let extent = pts.iter().map(|p| (*p - p0).length()).fold(0.0, f64::max);
+    if extent == 0.0 {
+        return false;
+    }
+    let tol = 1e-9 * extent;
+    let Some(p1) = pts
+        .iter()
+        .copied()
+        .max_by(|a, b| (*a - p0).length().total_cmp(&(*b - p0).length()))
+    else {
+        return false;
+    };
+    let e1 = (p1 - p0).normalize();
+    let Some(p2) = pts.iter().copied().max_by(|a, b| {
+        (*a - p0)
+            .reject_from_normalized(e1)
+            .length()
+            .total_cmp(&(*b - p0).reject_from_normalized(e1).length())
+    }) else {
+        return false;
+    };
+    let n = e1.cross(p2 - p0);
+    if n.length() <= tol {
+        return false;
+    }
+    let n = n.normalize();
+    pts.iter().any(|p| (*p - p0).dot(n).abs() > tol)
+}
+
+/// Closest point of the segment a–b to x, as the parameter t ∈ [0, 1].
+fn segment_point_parameter(a: DVec3, b: DVec3, x: DVec3) -> f64 {
+    let d = b - a;
+    let dd = d.length_squared();
+    if dd == 0.0 {
+        0.0
+    } else {
+        ((x - a).dot(d) / dd).clamp(0.0, 1.0)
+    }
+}
+
+/// Closest points of two segments p1–q1 and p2–q2 (Ericson, Real-Time Collision Detection §5.1.9).
+fn segment_segment(p1: DVec3, q1: DVec3, p2: DVec3, q2: DVec3) -> (DVec3, DVec3) {
+    let d1 = q1 - p1;
+    let d2 = q2 - p2;
+    let r = p1 - p2;
+    let a = d1.length_squared();
+    let e = d2.length_squared();
+    let f = d2.dot(r);
+    let (s, t);
+    if a <= f64::EPSILON * f64::EPSILON && e <= f64::EPSILON * f64::EPSILON {
+        return (p1, p2);
+    }
+    if a <= f64::EPSILON * f64::EPSILON {
+        s = 0.0;
+        t = (f / e).clamp(0.0, 1.0);
+    } else {
+        let c = d1.dot(r);
+        if e <= f64::EPSILON * f64::EPSILON {
+            t = 0.0;
+            s = (-c / a).clamp(0.0, 1.0);
+        } else {
+            let b = d1.dot(d2);
+            let denom = a * e - b * b;
+            let s0 = if denom > 0.0 {
+                ((b * f - c * e) / denom).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let t0 = (b * s0 + f) / e;
+            if t0 < 0.0 {
+                t = 0.0;
+                s = (-c / a).clamp(0.0, 1.0);
+            } else if t0 > 1.0 {
+                t = 1.0;
+                s = ((b - c) / a).clamp(0.0, 1.0);
+            } else {
+                t = t0;
+                s = s0;
+            }
+        }
+    }
+    (p1 + d1 * s, p2 + d2 * t)
 }
 
 /// The obstacles the robot works among.
@@ -226,6 +316,48 @@ pub fn link_obstacle_distance(
             len: scene.obstacles.len(),
         })?;
     let radius = model.capsules[k].radius;
+    // Balls and capsules have exact closed forms (SPEC §2.6); other shapes go through parry.
+    let core = match &obstacle.shape {
+        ObstacleShape::Ball { radius: rho } => {
+            let c = obstacle.world_from_obstacle.translation;
+            let xc = a + (b - a) * segment_point_parameter(a, b, c);
+            Some((xc, c, *rho))
+        }
+        ObstacleShape::Capsule {
+            a: oa,
+            b: ob,
+            radius: rho,
+        } => {
+            let g = &obstacle.world_from_obstacle;
+            let (xc, xo) = segment_segment(
+                a,
+                b,
+                g.transform_point(DVec3::from_array(*oa)),
+                g.transform_point(DVec3::from_array(*ob)),
+            );
+            Some((xc, xo, *rho))
+        }
+        _ => None,
+    };
+    if let Some((xc, core_point, rho)) = core {
+        let diff = xc - core_point;
+        let len = diff.length();
+        let normal = if len > 0.0 {
+            diff / len
+        } else {
+            (xc - obstacle.world_from_obstacle.translation)
+                .try_normalize()
+                .unwrap_or(DVec3::Z)
+        };
+        return Ok(LinkDistance {
+            capsule: k,
+            obstacle: o,
+            distance: len - rho - radius,
+            point_link: xc,
+            point_obstacle: core_point + normal * rho,
+            normal,
+        });
+    }
     let seg = Segment::new(a, b);
     let unsupported = |_| KinematicsError::InvalidObstacle {
         name: obstacle.name.clone(),

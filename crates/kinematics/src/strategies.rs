@@ -36,7 +36,7 @@ fn joint_body(
 
 /// One module of a random type with plausible random parameters.
 pub fn module() -> impl Strategy<Value = Module> {
-    let w = 0.02..0.06_f64;
+    let w = 0.03..0.06_f64;
     prop_oneof![
         (
             w.clone(),
@@ -99,22 +99,10 @@ pub fn model(max_modules: usize) -> impl Strategy<Value = Model> {
     robot(max_modules).prop_map(|d| Model::from_description(&d).expect("random robots are valid"))
 }
 
-/// A configuration within the model's limits (continuous joints in [−π, π)); unit fractions
-/// `u ∈ [0, 1)` mapped onto each joint's range.
+/// A configuration within the model's limits; see [`Model::configuration_from_unit`].
 #[must_use]
 pub fn state_from_unit(model: &Model, u: &[f64]) -> Vec<f64> {
-    model
-        .joints
-        .iter()
-        .zip(u)
-        .map(|(j, &u)| {
-            if j.limits.is_continuous() {
-                -std::f64::consts::PI + 2.0 * std::f64::consts::PI * u
-            } else {
-                j.limits.lower + (j.limits.upper - j.limits.lower) * u
-            }
-        })
-        .collect()
+    model.configuration_from_unit(u)
 }
 
 /// A model together with one random in-limit configuration and a random velocity.

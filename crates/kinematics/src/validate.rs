@@ -20,6 +20,8 @@ pub struct Warning {
 pub const MAX_LENGTH: f64 = 10.0;
 /// Body lengths above this draw a warning (m).
 pub const WARN_LENGTH: f64 = 2.0;
+/// Densest plausible body (kg/m³); anything denser is most likely a mass in grams.
+pub const MAX_DENSITY: f64 = 1e5;
 /// Heaviest plausible body (kg); anything heavier is most likely grams.
 pub const MAX_MASS: f64 = 1000.0;
 
@@ -92,7 +94,18 @@ pub fn validate_description(desc: &RobotDescription) -> Result<Vec<Warning>, Kin
         finite(&format!("base.translation[{i}]"), x)?;
     }
     for (i, &x) in desc.base_rpy.iter().enumerate() {
-        finite(&format!("base.rpy[{i}]"), x)?;
+        let key = format!("base.rpy[{i}]");
+        finite(&key, x)?;
+        if x.abs() > 2.0 * std::f64::consts::PI {
+            return Err(invalid(
+                key,
+                x,
+                format!(
+                    "angles are in radians and must be within [-2pi, 2pi]; this looks like degrees (did you mean {:?} rad?)",
+                    x.to_radians()
+                ),
+            ));
+        }
     }
     if desc.modules.is_empty() {
         return Err(KinematicsError::InvalidDescription {
@@ -121,6 +134,7 @@ pub fn validate_description(desc: &RobotDescription) -> Result<Vec<Warning>, Kin
         for mj in m.joints() {
             validate_joint(
                 &format!("modules[{mi}].{}", mj.role),
+                mj.role,
                 mj.kind,
                 mj.body,
                 w,
@@ -134,6 +148,7 @@ pub fn validate_description(desc: &RobotDescription) -> Result<Vec<Warning>, Kin
 
 fn validate_joint(
     prefix: &str,
+    role: &str,
     kind: JointKind,
     b: &JointBody,
     cross_section: f64,
@@ -151,6 +166,22 @@ fn validate_joint(
             key,
             b.mass,
             format!("masses are in kg and must be <= {MAX_MASS} kg; this looks like grams"),
+        ));
+    }
+    // A body denser than 1e5 kg/m³ (five times tungsten) was almost surely given in grams;
+    // zero-length bodies are taken as a cube of the cross-section.
+    let volume = cross_section * cross_section * b.length.max(cross_section);
+    let density = b.mass / volume;
+    if density > MAX_DENSITY {
+        return Err(invalid(
+            key,
+            b.mass,
+            format!(
+                "masses are in kg; {:?} kg in a {cross_section:?} m x {cross_section:?} m x {:?} m body is a density of {density:.3e} kg/m^3 (> {MAX_DENSITY:e}): this looks like grams (did you mean {:?} kg?)",
+                b.mass,
+                b.length,
+                b.mass / 1000.0
+            ),
         ));
     }
     let key = format!("{prefix}.velocity");
@@ -178,7 +209,7 @@ fn validate_joint(
                     problem: "a prismatic joint needs lower and upper limits".into(),
                 });
             }
-            if !matches!(module, Module::Extendable3(_)) {
+            if !(matches!(module, Module::Extendable3(_)) && role == "roll") {
                 return Err(KinematicsError::InvalidDescription {
                     key: format!("{prefix}.lower"),
                     value: "(missing)".into(),

@@ -1,0 +1,111 @@
+//! Link–obstacle distances against analytic geometry.
+
+use glam::DVec3;
+use modex_kinematics::scene::{Obstacle, ObstacleShape, Scene, link_obstacle_distance};
+use modex_kinematics::{dissertation_7dof, forward_kinematics};
+use modex_lie::Se3;
+
+#[test]
+fn ball_beside_the_straight_arm_has_the_analytic_distance() {
+    let model = dissertation_7dof();
+    let mut data = model.create_data();
+    forward_kinematics(&model, &mut data, &[0.0; 7]).unwrap();
+    // Capsule 0 runs from the base to the pitch-1 axis (0, 0, 0.18) with radius 0.02.
+    let scene = Scene {
+        obstacles: vec![Obstacle::ball("b", DVec3::new(0.1, 0.0, 0.05), 0.01).unwrap()],
+    };
+    let d = link_obstacle_distance(&model, &data, &scene, 0, 0).unwrap();
+    assert!((d.distance - (0.1 - 0.01 - 0.02)).abs() < 1e-12, "{d:?}");
+    assert!((d.point_link - DVec3::new(0.0, 0.0, 0.05)).length() < 1e-12);
+    assert!((d.point_obstacle - DVec3::new(0.09, 0.0, 0.05)).length() < 1e-12);
+    assert!((d.normal - DVec3::new(-1.0, 0.0, 0.0)).length() < 1e-12);
+}
+
+#[test]
+fn cuboid_hull_and_capsule_obstacles() {
+    let model = dissertation_7dof();
+    let mut data = model.create_data();
+    forward_kinematics(&model, &mut data, &[0.0; 7]).unwrap();
+    let at = Se3::from_translation(DVec3::new(0.0, 0.2, 0.1));
+    let cube = Obstacle::new(
+        "c",
+        ObstacleShape::Cuboid {
+            half_extents: [0.05, 0.05, 0.05],
+        },
+        at,
+    )
+    .unwrap();
+    let corners: Vec<[f64; 3]> = (0..8)
+        .map(|i| {
+            [
+                if i & 1 == 0 { -0.05 } else { 0.05 },
+                if i & 2 == 0 { -0.05 } else { 0.05 },
+                if i & 4 == 0 { -0.05 } else { 0.05 },
+            ]
+        })
+        .collect();
+    let hull = Obstacle::new("h", ObstacleShape::ConvexHull { points: corners }, at).unwrap();
+    let cap = Obstacle::new(
+        "k",
+        ObstacleShape::Capsule {
+            a: [-0.1, 0.0, 0.0],
+            b: [0.1, 0.0, 0.0],
+            radius: 0.05,
+        },
+        at,
+    )
+    .unwrap();
+    let scene = Scene {
+        obstacles: vec![cube, hull, cap],
+    };
+    for o in 0..3 {
+        let d = link_obstacle_distance(&model, &data, &scene, 0, o).unwrap();
+        // The arm axis is the z axis; the obstacles' faces are 0.15 m from it, minus the radius.
+        assert!(
+            (d.distance - (0.15 - 0.02)).abs() < 1e-9,
+            "obstacle {o}: {d:?}"
+        );
+        assert!(
+            (d.normal - DVec3::new(0.0, -1.0, 0.0)).length() < 1e-9,
+            "obstacle {o}: {d:?}"
+        );
+    }
+}
+
+#[test]
+fn overlapping_obstacles_give_negative_distances() {
+    let model = dissertation_7dof();
+    let mut data = model.create_data();
+    forward_kinematics(&model, &mut data, &[0.0; 7]).unwrap();
+    // Surface overlap but axis outside: d = 0.025 − 0.01 − 0.02 < 0.
+    let scene = Scene {
+        obstacles: vec![Obstacle::ball("b", DVec3::new(0.025, 0.0, 0.1), 0.01).unwrap()],
+    };
+    let d = link_obstacle_distance(&model, &data, &scene, 0, 0).unwrap();
+    assert!((d.distance + 0.005).abs() < 1e-12, "{d:?}");
+    // Axis inside the obstacle.
+    let scene = Scene {
+        obstacles: vec![Obstacle::ball("b", DVec3::new(0.005, 0.0, 0.1), 0.01).unwrap()],
+    };
+    let d = link_obstacle_distance(&model, &data, &scene, 0, 0).unwrap();
+    assert!(d.distance < -0.02, "{d:?}");
+    assert!(d.distance.is_finite() && d.normal.is_finite());
+}
+
+#[test]
+fn invalid_obstacles_are_errors() {
+    assert!(Obstacle::ball("neg", DVec3::ZERO, -1.0).is_err());
+    assert!(Obstacle::ball("nan", DVec3::ZERO, f64::NAN).is_err());
+    let flat = vec![
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [1.0, 1.0, 0.0],
+    ];
+    let e = Obstacle::new(
+        "flat",
+        ObstacleShape::ConvexHull { points: flat },
+        Se3::IDENTITY,
+    );
+    assert!(e.is_err());
+}

@@ -1,0 +1,61 @@
+//! `cargo xtask eval`: FK and Jacobians (and later dynamics terms) for given states, as JSON.
+
+use modex_kinematics::jacobian::to_rows;
+use modex_kinematics::{Model, forward_kinematics, jacobian_space};
+use serde::Deserialize;
+use serde_json::{Value, json};
+
+/// One state of the input file.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct State {
+    /// Joint positions.
+    pub q: Vec<f64>,
+    /// Joint velocities (optional).
+    pub qd: Option<Vec<f64>>,
+    /// Joint accelerations (optional).
+    pub qdd: Option<Vec<f64>>,
+    /// Joint torques (optional).
+    pub tau: Option<Vec<f64>>,
+}
+
+/// Parses the states file (`[{"q": [...], ...}, ...]`), naming the position of any error.
+pub fn parse_states(text: &str, file: &str) -> Result<Vec<State>, String> {
+    serde_json::from_str(text).map_err(|e| format!("{file}:{}:{}: {e}", e.line(), e.column()))
+}
+
+fn check(model: &Model, i: usize, what: &'static str, x: &Option<Vec<f64>>) -> Result<(), String> {
+    if let Some(x) = x {
+        model
+            .check_joint_vector(what, x)
+            .map_err(|e| format!("state {i}: {e}"))?;
+    }
+    Ok(())
+}
+
+/// Evaluates every state.
+pub fn eval(model: &Model, states: &[State]) -> Result<Value, String> {
+    let mut data = model.create_data();
+    let mut out = Vec::with_capacity(states.len());
+    for (i, s) in states.iter().enumerate() {
+        model
+            .check_joint_vector("q", &s.q)
+            .map_err(|e| format!("state {i}: {e}"))?;
+        check(model, i, "qd", &s.qd)?;
+        check(model, i, "qdd", &s.qdd)?;
+        check(model, i, "tau", &s.tau)?;
+        let tool = *forward_kinematics(model, &mut data, &s.q).map_err(|e| e.to_string())?;
+        let links: Vec<_> = data
+            .world_from_joint
+            .iter()
+            .map(|g| g.to_homogeneous())
+            .collect();
+        let j = jacobian_space(model, &mut data, &s.q).map_err(|e| e.to_string())?;
+        out.push(json!({
+            "tool_pose": tool.to_homogeneous(),
+            "link_poses": links,
+            "jacobian_space": to_rows(j),
+        }));
+    }
+    Ok(Value::Array(out))
+}

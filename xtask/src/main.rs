@@ -1,0 +1,129 @@
+//! The modex command line (`cargo xtask …`).
+
+mod eval;
+mod output;
+mod reproduce;
+mod robots;
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "cargo xtask",
+    about = "modex: reproduce the dissertation, export robots, evaluate states"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Regenerate the dissertation's results into target/reproduce/ (all experiments by default).
+    #[command(after_help = experiments_help())]
+    Reproduce {
+        /// Experiments to run (default: all).
+        experiments: Vec<String>,
+        /// Output folder (default: <workspace>/target/reproduce).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Export a robot as URDF or MJCF.
+    Export {
+        /// Format.
+        #[arg(value_enum)]
+        format: ExportFormat,
+        /// Robot file, embedded fixture name or hyper-N.
+        robot: String,
+        /// Output file (default: standard output). An existing file is not overwritten unless --force.
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+        /// Overwrite an existing output file.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Evaluate FK and Jacobians for the states of a JSON file; prints JSON.
+    Eval {
+        /// Robot file, embedded fixture name or hyper-N.
+        #[arg(long, default_value = "dissertation-7dof")]
+        robot: String,
+        /// JSON file: [{"q": [...], "qd": [...], "qdd": [...]}, ...].
+        #[arg(long)]
+        states: PathBuf,
+    },
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum ExportFormat {
+    Urdf,
+    Mjcf,
+}
+
+fn experiments_help() -> String {
+    let mut s = String::from("Experiments:\n");
+    for (n, d) in reproduce::EXPERIMENTS {
+        s.push_str(&format!("  {n:<16} {d}\n"));
+    }
+    s
+}
+
+fn run(cli: Cli) -> Result<(), String> {
+    match cli.command {
+        Command::Reproduce { experiments, out } => {
+            let out = out.unwrap_or_else(|| output::workspace_root().join("target/reproduce"));
+            reproduce::run(&experiments, &out)
+        }
+        Command::Export {
+            format,
+            robot,
+            output: path,
+            force,
+        } => {
+            let model = robots::model(&robot)?;
+            let text = match format {
+                ExportFormat::Urdf => modex_kinematics::export::to_urdf(&model),
+                ExportFormat::Mjcf => modex_kinematics::export::to_mjcf(&model),
+            };
+            match path {
+                Some(p) => {
+                    if p.exists() && !force {
+                        return Err(format!(
+                            "{} exists; pass --force to overwrite it",
+                            p.display()
+                        ));
+                    }
+                    output::write_atomic(&p, text.as_bytes())
+                }
+                None => {
+                    print!("{text}");
+                    Ok(())
+                }
+            }
+        }
+        Command::Eval { robot, states } => {
+            let model = robots::model(&robot)?;
+            let file = states.display().to_string();
+            let text = std::fs::read_to_string(&states)
+                .map_err(|e| format!("{file}: cannot read: {e}"))?;
+            let states = eval::parse_states(&text, &file)?;
+            let out = eval::eval(&model, &states)?;
+            println!(
+                "{}",
+                serde_json::to_string(&out).map_err(|e| e.to_string())?
+            );
+            Ok(())
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    match run(Cli::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,95 @@
+//! `cargo xtask reproduce`: regenerates the dissertation's results into `target/reproduce/`.
+
+pub mod kinematics;
+
+use crate::output::{experiment_dir, write_json};
+use serde_json::{Value, json};
+use std::path::Path;
+
+/// A dissertation claim and whether it is reproduced.
+#[derive(Clone, Debug)]
+pub struct Claim {
+    /// Short identifier.
+    pub id: String,
+    /// What the dissertation claims.
+    pub statement: String,
+    /// "reproduced", "reproduced under stated assumptions" or "not reproduced".
+    pub verdict: String,
+    /// The numbers and the reason.
+    pub evidence: String,
+}
+
+impl Claim {
+    /// A claim with its verdict.
+    pub fn new(id: &str, statement: &str, verdict: &str, evidence: String) -> Self {
+        Self {
+            id: id.into(),
+            statement: statement.into(),
+            verdict: verdict.into(),
+            evidence,
+        }
+    }
+
+    /// As JSON.
+    pub fn to_json(&self) -> Value {
+        json!({"id": self.id, "claim": self.statement, "verdict": self.verdict, "evidence": self.evidence})
+    }
+}
+
+/// The outcome of one experiment.
+pub struct Experiment {
+    /// Its name (the output folder).
+    pub name: String,
+    /// Its claims.
+    pub claims: Vec<Claim>,
+    /// Its summary.
+    pub summary: Value,
+}
+
+/// Every experiment, in run order, with a one-line description.
+pub const EXPERIMENTS: &[(&str, &str)] = &[(
+    "kinematics",
+    "E3: closed-form vs PoE FK and Jacobians, errata of eqs. 11, 13, 16",
+)];
+
+/// Runs the named experiments (all when empty) and writes the index.
+pub fn run(names: &[String], out: &Path) -> Result<(), String> {
+    let selected: Vec<&str> = if names.is_empty() || names.iter().any(|n| n == "all") {
+        EXPERIMENTS.iter().map(|(n, _)| *n).collect()
+    } else {
+        for n in names {
+            if !EXPERIMENTS.iter().any(|(e, _)| e == n) {
+                let known: Vec<&str> = EXPERIMENTS.iter().map(|(n, _)| *n).collect();
+                return Err(format!(
+                    "unknown experiment `{n}`; known: all, {}",
+                    known.join(", ")
+                ));
+            }
+        }
+        names.iter().map(String::as_str).collect()
+    };
+    let robot = crate::robots::model("dissertation-7dof")?;
+    let mut results = Vec::new();
+    for name in selected {
+        let start = std::time::Instant::now();
+        let dir = experiment_dir(out, name)?;
+        let exp = match name {
+            "kinematics" => kinematics::run(&robot, &dir)?,
+            other => return Err(format!("experiment `{other}` is listed but not wired")),
+        };
+        eprintln!(
+            "reproduce {name}: done in {:.2} s -> {}",
+            start.elapsed().as_secs_f64(),
+            dir.display()
+        );
+        for c in &exp.claims {
+            eprintln!("  [{}] {}: {}", c.verdict, c.statement, c.evidence);
+        }
+        results.push(exp);
+    }
+    let index = json!({
+        "experiments": results.iter().map(|e| json!({"name": e.name, "seed": e.summary.get("seed"), "claims": e.claims.iter().map(Claim::to_json).collect::<Vec<_>>()})).collect::<Vec<_>>(),
+    });
+    write_json(&out.join("index.json"), &index)?;
+    Ok(())
+}
