@@ -6,6 +6,7 @@ use crate::error::KinematicsError;
 use crate::model::{Data, JointMotion, Model};
 use glam::{DMat3, DVec3};
 use modex_lie::Se3;
+use modex_lie::trig::{sin_cos, sin_cos_lanes};
 use rayon::prelude::*;
 
 /// world_from_joint_i = world_from_parent · parent_from_joint · e^{[S_i] q}, without general
@@ -35,15 +36,15 @@ fn apply_motion(r: DMat3, p: DVec3, motion: JointMotion, q: f64) -> Se3 {
     let (x, y, z) = (r.x_axis, r.y_axis, r.z_axis);
     match motion {
         JointMotion::RevoluteX => {
-            let (s, c) = q.sin_cos();
+            let (s, c) = sin_cos(q);
             Se3::from_rotation_translation(DMat3::from_cols(x, y * c + z * s, z * c - y * s), p)
         }
         JointMotion::RevoluteY => {
-            let (s, c) = q.sin_cos();
+            let (s, c) = sin_cos(q);
             Se3::from_rotation_translation(DMat3::from_cols(x * c - z * s, y, x * s + z * c), p)
         }
         JointMotion::RevoluteZ => {
-            let (s, c) = q.sin_cos();
+            let (s, c) = sin_cos(q);
             Se3::from_rotation_translation(DMat3::from_cols(x * c + y * s, y * c - x * s, z), p)
         }
         JointMotion::PrismaticX => Se3::from_rotation_translation(r, p + x * q),
@@ -82,9 +83,113 @@ pub fn tool_pose(model: &Model, q: &[f64]) -> Result<Se3, KinematicsError> {
     Ok(chain(model, q, |_, _| {}))
 }
 
+/// Rows of configurations evaluated together by [`tool_positions`] (one SIMD-friendly batch).
+const LANES: usize = 8;
+
+/// Tool positions of `LANES` configurations at once, in structure-of-arrays form so the
+/// compiler vectorises across configurations. Same operations, same order as [`chain`]:
+/// the result equals the scalar FK bit for bit.
+#[inline(always)]
+fn tool_positions_lanes(model: &Model, rows: &[f64], n: usize, out: &mut [DVec3]) {
+    type L = [f64; LANES];
+    let b = &model.world_from_base;
+    let splat = |v: f64| -> L { [v; LANES] };
+    let mut x: [L; 3] = [
+        splat(b.rotation.x_axis.x),
+        splat(b.rotation.x_axis.y),
+        splat(b.rotation.x_axis.z),
+    ];
+    let mut y: [L; 3] = [
+        splat(b.rotation.y_axis.x),
+        splat(b.rotation.y_axis.y),
+        splat(b.rotation.y_axis.z),
+    ];
+    let mut z: [L; 3] = [
+        splat(b.rotation.z_axis.x),
+        splat(b.rotation.z_axis.y),
+        splat(b.rotation.z_axis.z),
+    ];
+    let mut p: [L; 3] = [
+        splat(b.translation.x),
+        splat(b.translation.y),
+        splat(b.translation.z),
+    ];
+    let translate = |p: &mut [L; 3], x: &[L; 3], y: &[L; 3], z: &[L; 3], t: DVec3| {
+        for a in 0..3 {
+            for l in 0..LANES {
+                p[a][l] = x[a][l] * t.x + y[a][l] * t.y + z[a][l] * t.z + p[a][l];
+            }
+        }
+    };
+    for (ji, j) in model.joints.iter().enumerate() {
+        if model.translation_placements {
+            translate(&mut p, &x, &y, &z, j.parent_from_joint.translation);
+        } else {
+            // General placements: compose lane by lane through Se3 (rare for modular chains).
+            for l in 0..LANES {
+                let g = Se3::from_rotation_translation(
+                    DMat3::from_cols(
+                        DVec3::new(x[0][l], x[1][l], x[2][l]),
+                        DVec3::new(y[0][l], y[1][l], y[2][l]),
+                        DVec3::new(z[0][l], z[1][l], z[2][l]),
+                    ),
+                    DVec3::new(p[0][l], p[1][l], p[2][l]),
+                ) * j.parent_from_joint;
+                for a in 0..3 {
+                    x[a][l] = g.rotation.x_axis[a];
+                    y[a][l] = g.rotation.y_axis[a];
+                    z[a][l] = g.rotation.z_axis[a];
+                    p[a][l] = g.translation[a];
+                }
+            }
+        }
+        let q: L = std::array::from_fn(|l| rows[l * n + ji]);
+        let rotate = |u: &mut [L; 3], v: &mut [L; 3], s: &L, c: &L| {
+            // (u, v) ← (u c + v s, v c − u s)
+            for a in 0..3 {
+                for l in 0..LANES {
+                    let (ua, va) = (u[a][l], v[a][l]);
+                    u[a][l] = ua * c[l] + va * s[l];
+                    v[a][l] = va * c[l] - ua * s[l];
+                }
+            }
+        };
+        match j.motion {
+            JointMotion::RevoluteX => {
+                let (s, c) = sin_cos_lanes(&q);
+                rotate(&mut y, &mut z, &s, &c);
+            }
+            JointMotion::RevoluteY => {
+                let (s, c) = sin_cos_lanes(&q);
+                rotate(&mut z, &mut x, &s, &c);
+            }
+            JointMotion::RevoluteZ => {
+                let (s, c) = sin_cos_lanes(&q);
+                rotate(&mut x, &mut y, &s, &c);
+            }
+            JointMotion::PrismaticX | JointMotion::PrismaticY | JointMotion::PrismaticZ => {
+                let axis = match j.motion {
+                    JointMotion::PrismaticX => &x,
+                    JointMotion::PrismaticY => &y,
+                    _ => &z,
+                };
+                for a in 0..3 {
+                    for l in 0..LANES {
+                        p[a][l] += axis[a][l] * q[l];
+                    }
+                }
+            }
+        }
+    }
+    translate(&mut p, &x, &y, &z, model.last_from_tool.translation);
+    for (l, o) in out.iter_mut().enumerate() {
+        *o = DVec3::new(p[0][l], p[1][l], p[2][l]);
+    }
+}
+
 /// Tool-tip positions of many configurations, in parallel: `qs` holds one configuration per
 /// row (row-major, `out.len()` rows of n values). Rows are independent, so the result does not
-/// depend on the number of threads.
+/// depend on the number of threads, and each equals `tool_pose(model, row).translation`.
 pub fn tool_positions(model: &Model, qs: &[f64], out: &mut [DVec3]) -> Result<(), KinematicsError> {
     let n = model.nq();
     if qs.len() != out.len() * n {
@@ -101,11 +206,28 @@ pub fn tool_positions(model: &Model, qs: &[f64], out: &mut [DVec3]) -> Result<()
             value,
         });
     }
+    if n == 0 {
+        out.fill(
+            model
+                .world_from_base
+                .transform_point(model.last_from_tool.translation),
+        );
+        return Ok(());
+    }
     const ROWS: usize = 4096;
     out.par_chunks_mut(ROWS)
-        .zip(qs.par_chunks(ROWS * n.max(1)))
+        .zip(qs.par_chunks(ROWS * n))
         .for_each(|(o, q)| {
-            for (pos, row) in o.iter_mut().zip(q.chunks_exact(n.max(1))) {
+            let mut o_lanes = o.chunks_exact_mut(LANES);
+            let mut q_lanes = q.chunks_exact(LANES * n);
+            for (ol, ql) in (&mut o_lanes).zip(&mut q_lanes) {
+                tool_positions_lanes(model, ql, n, ol);
+            }
+            for (pos, row) in o_lanes
+                .into_remainder()
+                .iter_mut()
+                .zip(q_lanes.remainder().chunks_exact(n))
+            {
                 *pos = chain(model, row, |_, _| {}).translation;
             }
         });

@@ -7,6 +7,7 @@ pub mod se3;
 pub mod so3;
 #[cfg(feature = "proptest-support")]
 pub mod strategies;
+pub mod trig;
 pub mod twist;
 
 pub use cholesky::{Cholesky, Ldlt};
