@@ -5,6 +5,9 @@
 //! |x| ≤ 2¹⁹·π/2 (checked against `f64::sin_cos` in the tests). Larger or non-finite arguments
 //! fall back to `f64::sin_cos`. The result is the same on every machine: no FMA, no libm.
 
+// fdlibm's constants are kept digit for digit as published, so they can be checked against it.
+#![allow(clippy::excessive_precision)]
+
 /// Largest |x| handled by the polynomial path.
 pub const FAST_RANGE: f64 = 8.0e5;
 
