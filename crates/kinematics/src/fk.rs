@@ -117,7 +117,7 @@ fn tool_positions_lanes(model: &Model, rows: &[f64], n: usize, out: &mut [DVec3]
     let translate = |p: &mut [L; 3], x: &[L; 3], y: &[L; 3], z: &[L; 3], t: DVec3| {
         for a in 0..3 {
             for l in 0..LANES {
-                p[a][l] = x[a][l] * t.x + y[a][l] * t.y + z[a][l] * t.z + p[a][l];
+                p[a][l] += x[a][l] * t.x + y[a][l] * t.y + z[a][l] * t.z;
             }
         }
     };

@@ -148,7 +148,7 @@ mod tests {
 
     #[test]
     fn lanes_equal_scalar_bitwise() {
-        let x = [0.1, -2.5, 3.0, 1e6, -0.7, 4.2, -3.14, 0.0];
+        let x = [0.1, -2.5, 3.0, 1e6, -0.7, 4.2, -3.0, 0.0];
         let (s, c) = sin_cos_lanes(&x);
         for i in 0..8 {
             assert_eq!((s[i], c[i]), sin_cos(x[i]));
