@@ -288,3 +288,73 @@ mod tests {
         assert!((s.matrix() - (a.matrix() + b.matrix())).max_abs() < 1e-15);
     }
 }
+
+/// A spatial inertia in origin form: mass m, first moment h = m c and rotational inertia
+/// Ī = I_c − m ĉ² about the frame origin. The form the recursive algorithms add and move
+/// between frames (no division by the mass, so composites of any bodies stay exact).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct OriginInertia {
+    /// Mass m (kg).
+    pub mass: f64,
+    /// First moment of mass h = m c (kg·m).
+    pub first_moment: DVec3,
+    /// Rotational inertia about the frame origin Ī (kg·m²).
+    pub inertia: DMat3,
+}
+
+impl From<&SpatialInertia> for OriginInertia {
+    fn from(s: &SpatialInertia) -> Self {
+        Self {
+            mass: s.mass,
+            first_moment: s.com * s.mass,
+            inertia: s.inertia_about_origin(),
+        }
+    }
+}
+
+impl OriginInertia {
+    /// Momentum I ξ = (m v − h × ω, Ī ω + h × v).
+    #[inline]
+    #[must_use]
+    pub fn apply(&self, xi: &Twist) -> Wrench {
+        Wrench {
+            f: xi.v * self.mass - self.first_moment.cross(xi.w),
+            t: self.inertia * xi.w + self.first_moment.cross(xi.v),
+        }
+    }
+
+    /// The same inertia expressed in frame `a`, given `a_from_b` with this inertia in `b`:
+    /// h' = R h + m p, Ī' = R Ī Rᵀ − (ĥ_r p̂ + p̂ ĥ_r) − m p̂², h_r = R h.
+    #[inline]
+    #[must_use]
+    pub fn transformed(&self, a_from_b: &Se3) -> Self {
+        let r = a_from_b.rotation;
+        let p = a_from_b.translation;
+        let hr = r * self.first_moment;
+        let ph = hat(p);
+        let hh = hat(hr);
+        Self {
+            mass: self.mass,
+            first_moment: hr + p * self.mass,
+            inertia: r * self.inertia * r.transpose() - (hh * ph + ph * hh) - (ph * ph) * self.mass,
+        }
+    }
+
+    /// Sum of two inertias expressed in the same frame.
+    #[inline]
+    #[must_use]
+    pub fn add(&self, o: &Self) -> Self {
+        Self {
+            mass: self.mass + o.mass,
+            first_moment: self.first_moment + o.first_moment,
+            inertia: self.inertia + o.inertia,
+        }
+    }
+
+    /// The 6×6 matrix [[m I, −ĥ], [ĥ, Ī]] in (v, ω) ordering.
+    #[must_use]
+    pub fn matrix(&self) -> Mat6 {
+        let h = hat(self.first_moment);
+        Mat6::from_blocks(DMat3::IDENTITY * self.mass, -h, h, self.inertia)
+    }
+}

@@ -77,3 +77,19 @@ proptest! {
         prop_assert!(i.validate().is_ok());
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    #[test]
+    fn origin_form_agrees_with_the_com_form(g in se3(), i in spatial_inertia(), j in spatial_inertia(), xi in twist()) {
+        use modex_lie::inertia::OriginInertia;
+        let o = OriginInertia::from(&i);
+        prop_assert!((o.matrix() - i.matrix()).max_abs() < 1e-14);
+        prop_assert!((o.apply(&xi) - i.apply(&xi)).norm() < 1e-13);
+        let moved = OriginInertia::from(&i.transformed(&g));
+        prop_assert!((o.transformed(&g).matrix() - moved.matrix()).max_abs() < 1e-12);
+        let sum = o.add(&OriginInertia::from(&j));
+        prop_assert!((sum.matrix() - (i.matrix() + j.matrix())).max_abs() < 1e-14);
+    }
+}

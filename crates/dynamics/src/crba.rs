@@ -1,0 +1,99 @@
+//! Composite-rigid-body algorithm for the mass matrix M(q), in world-frame coordinates: each
+//! column is F_i = I^c_i s_i and M_ij = s_jᵀ F_i, so the O(n²) part is six multiply–adds per
+//! entry. Also the Cholesky factor of M and M⁻¹ applied to a vector.
+
+use crate::data::Data;
+use crate::error::DynamicsError;
+use crate::motion;
+use crate::rnea::check;
+use modex_kinematics::{JointMotion, Model};
+use modex_lie::{Se3, Twist};
+
+#[inline(always)]
+fn space_screw(frame: &Se3, m: JointMotion) -> Twist {
+    frame.adjoint_act(&motion::twist(m, 1.0))
+}
+
+/// World frames g_i, world screws s_i and world-frame body inertias (into `data.composite`).
+pub(crate) fn world_pass(model: &Model, data: &mut Data, q: &[f64]) {
+    let t = model.translation_placements;
+    let mut g = model.world_from_base;
+    for (i, j) in model.joints.iter().enumerate() {
+        let x = motion::parent_from_joint(&j.parent_from_joint, t, j.motion, q[i]);
+        data.parent_from_joint[i] = x;
+        g = g * x;
+        data.world_from_joint[i] = g;
+        data.screw_world[i] = space_screw(&g, j.motion);
+        data.composite[i] = data.body_inertia[i].transformed(&g);
+    }
+}
+
+/// Mass matrix M(q) (symmetric, both triangles). Writes `data.mass_matrix` (n×n row-major).
+pub fn crba<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d [f64], DynamicsError> {
+    check(model, "q", q)?;
+    world_pass(model, data, q);
+    let n = model.nq();
+    for i in (1..n).rev() {
+        let c = data.composite[i];
+        data.composite[i - 1] = data.composite[i - 1].add(&c);
+    }
+    for i in 0..n {
+        let f = data.composite[i].apply(&data.screw_world[i]);
+        for j in 0..=i {
+            let m = f.dot(&data.screw_world[j]);
+            data.mass_matrix[i * n + j] = m;
+            data.mass_matrix[j * n + i] = m;
+        }
+    }
+    Ok(&data.mass_matrix)
+}
+
+/// Factors `data.mass_matrix` (from [`crba`]) as L Lᵀ into `data.mass_matrix_factor`.
+pub fn mass_matrix_cholesky(model: &Model, data: &mut Data) -> Result<(), DynamicsError> {
+    let n = model.nq();
+    let (m, l) = (&data.mass_matrix, &mut data.mass_matrix_factor);
+    for j in 0..n {
+        let mut d = m[j * n + j];
+        for k in 0..j {
+            d -= l[j * n + k] * l[j * n + k];
+        }
+        if !(d > 0.0) || !d.is_finite() {
+            return Err(DynamicsError::NotPositiveDefinite { pivot: j, value: d });
+        }
+        let d = d.sqrt();
+        l[j * n + j] = d;
+        for i in j + 1..n {
+            let mut s = m[i * n + j];
+            for k in 0..j {
+                s -= l[i * n + k] * l[j * n + k];
+            }
+            l[i * n + j] = s / d;
+        }
+        for i in 0..j {
+            l[i * n + j] = 0.0;
+        }
+    }
+    Ok(())
+}
+
+/// Solves M x = b in place with the factor of [`mass_matrix_cholesky`].
+pub fn solve_mass_matrix(model: &Model, data: &Data, b: &mut [f64]) -> Result<(), DynamicsError> {
+    let n = model.nq();
+    check(model, "b", b)?;
+    let l = &data.mass_matrix_factor;
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= l[i * n + k] * b[k];
+        }
+        b[i] = s / l[i * n + i];
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in i + 1..n {
+            s -= l[k * n + i] * b[k];
+        }
+        b[i] = s / l[i * n + i];
+    }
+    Ok(())
+}

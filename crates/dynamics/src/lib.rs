@@ -1,0 +1,26 @@
+#![doc = include_str!("../README.md")]
+
+pub mod aba;
+pub mod coriolis;
+pub mod crba;
+pub mod data;
+pub mod energy;
+pub mod error;
+pub mod global;
+mod motion;
+pub mod perturb;
+pub mod rnea;
+pub mod static_torque;
+
+pub use aba::aba;
+pub use coriolis::coriolis_matrix;
+pub use crba::{crba, mass_matrix_cholesky, solve_mass_matrix};
+pub use data::Data;
+pub use energy::{kinetic_energy, potential_energy};
+pub use error::DynamicsError;
+pub use global::GlobalForm;
+pub use perturb::{ParameterFactors, perturbed_description, perturbed_model};
+pub use rnea::{
+    generalized_gravity, nonlinear_effects, rnea, rnea_with_tool_wrench, rnea_without_gravity,
+};
+pub use static_torque::{max_static_torque, static_torque_sweep};

@@ -1,0 +1,173 @@
+//! Recursive Newton–Euler on SE(3) (dissertation eqs. 35–37 as corrected in SPEC §2.7;
+//! Park–Bobrow–Ploen), in body frames and (v, ω) order.
+
+use crate::data::Data;
+use crate::error::DynamicsError;
+use crate::motion;
+use modex_kinematics::Model;
+use modex_lie::{Twist, Wrench};
+
+/// The base acceleration V̇₀ = (−g, 0) in the base frame: gravity as a fictitious upward
+/// acceleration of the base (SPEC D2.15: V̇₀ = 0 would make the gravity term vanish).
+#[inline]
+pub(crate) fn base_acceleration(model: &Model, with_gravity: bool) -> Twist {
+    if with_gravity {
+        Twist::new(
+            -(model.world_from_base.rotation.transpose() * model.gravity),
+            glam::DVec3::ZERO,
+        )
+    } else {
+        Twist::ZERO
+    }
+}
+
+pub(crate) fn check(model: &Model, what: &'static str, x: &[f64]) -> Result<(), DynamicsError> {
+    Ok(model.check_joint_vector(what, x)?)
+}
+
+/// Forward pass: f_{i−1,i}, V_i, V̇_i and the body wrench balance J_i V̇_i − ad*_{V_i} J_i V_i.
+#[inline(always)]
+pub(crate) fn forward_pass(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    qd: Option<&[f64]>,
+    qdd: Option<&[f64]>,
+    a0: Twist,
+) {
+    let t = model.translation_placements;
+    let mut v_parent = Twist::ZERO;
+    let mut a_parent = a0;
+    for (i, j) in model.joints.iter().enumerate() {
+        let x = motion::parent_from_joint(&j.parent_from_joint, t, j.motion, q[i]);
+        data.parent_from_joint[i] = x;
+        let sqd = motion::twist(j.motion, qd.map_or(0.0, |v| v[i]));
+        let v = x.adjoint_inverse_act(&v_parent) + sqd;
+        let a = x.adjoint_inverse_act(&a_parent)
+            + motion::twist(j.motion, qdd.map_or(0.0, |v| v[i]))
+            + v.ad(&sqd);
+        let inertia = &data.body_inertia[i];
+        data.wrench[i] = inertia.apply(&a) - v.ad_dual(&inertia.apply(&v));
+        data.velocity[i] = v;
+        data.acceleration[i] = a;
+        v_parent = v;
+        a_parent = a;
+    }
+}
+
+/// Backward pass: F_i += Ad*_{f⁻¹_{i,i+1}} F_{i+1}, τ_i = S_iᵀ F_i.
+#[inline(always)]
+pub(crate) fn backward_pass(model: &Model, data: &mut Data) {
+    for i in (0..model.nq()).rev() {
+        let f = data.wrench[i];
+        data.tau[i] = motion::project(model.joints[i].motion, &f);
+        if i > 0 {
+            let moved = data.parent_from_joint[i].act_wrench(&f);
+            data.wrench[i - 1] += moved;
+        }
+    }
+}
+
+/// Inverse dynamics τ = M(q)q̈ + C(q, q̇)q̇ + φ(q) by the recursive Newton–Euler algorithm.
+/// Writes `data.tau` (and the frames, twists, accelerations and wrenches).
+pub fn rnea<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+) -> Result<&'d [f64], DynamicsError> {
+    rnea_with_tool_wrench(model, data, q, qd, qdd, &Wrench::ZERO)
+}
+
+/// [`rnea`] with an external wrench F_{n+1} that the tool exerts on the environment, given in
+/// the tool frame (dissertation eq. 39's J_tᵀ F_t term).
+pub fn rnea_with_tool_wrench<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+    tool_wrench: &Wrench,
+) -> Result<&'d [f64], DynamicsError> {
+    check(model, "q", q)?;
+    check(model, "qd", qd)?;
+    check(model, "qdd", qdd)?;
+    if !(tool_wrench.f.is_finite() && tool_wrench.t.is_finite()) {
+        return Err(modex_kinematics::KinematicsError::NotFinite {
+            what: "tool_wrench",
+            index: 0,
+            value: f64::NAN,
+        }
+        .into());
+    }
+    forward_pass(
+        model,
+        data,
+        q,
+        Some(qd),
+        Some(qdd),
+        base_acceleration(model, true),
+    );
+    if let Some(last) = data.wrench.last_mut() {
+        *last += model.last_from_tool.act_wrench(tool_wrench);
+    }
+    backward_pass(model, data);
+    Ok(&data.tau)
+}
+
+/// Nonlinear effects h(q, q̇) = C(q, q̇)q̇ + φ(q) = RNEA(q, q̇, 0). Writes `data.tau`.
+pub fn nonlinear_effects<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    q: &[f64],
+    qd: &[f64],
+) -> Result<&'d [f64], DynamicsError> {
+    check(model, "q", q)?;
+    check(model, "qd", qd)?;
+    forward_pass(
+        model,
+        data,
+        q,
+        Some(qd),
+        None,
+        base_acceleration(model, true),
+    );
+    backward_pass(model, data);
+    Ok(&data.tau)
+}
+
+/// Generalized gravity φ(q) = RNEA(q, 0, 0) (the static torques). Writes `data.tau`.
+pub fn generalized_gravity<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    q: &[f64],
+) -> Result<&'d [f64], DynamicsError> {
+    check(model, "q", q)?;
+    forward_pass(model, data, q, None, None, base_acceleration(model, true));
+    backward_pass(model, data);
+    Ok(&data.tau)
+}
+
+/// RNEA without gravity (V̇₀ = 0): M(q)q̈ + C(q, q̇)q̇. Writes `data.tau`.
+pub fn rnea_without_gravity<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+) -> Result<&'d [f64], DynamicsError> {
+    check(model, "q", q)?;
+    check(model, "qd", qd)?;
+    check(model, "qdd", qdd)?;
+    forward_pass(
+        model,
+        data,
+        q,
+        Some(qd),
+        Some(qdd),
+        base_acceleration(model, false),
+    );
+    backward_pass(model, data);
+    Ok(&data.tau)
+}
