@@ -1,4 +1,5 @@
-//! `cargo xtask eval`: FK and Jacobians (and later dynamics terms) for given states, as JSON.
+//! `cargo xtask eval`: FK, Jacobians and dynamics terms for given states, as JSON.
+//! Missing `qd`, `qdd` and `tau` are taken as zero.
 
 use modex_kinematics::jacobian::to_rows;
 use modex_kinematics::{Model, forward_kinematics, jacobian_space};
@@ -36,6 +37,7 @@ fn check(model: &Model, i: usize, what: &'static str, x: &Option<Vec<f64>>) -> R
 /// Evaluates every state.
 pub fn eval(model: &Model, states: &[State]) -> Result<Value, String> {
     let mut data = model.create_data();
+    let mut dyn_data = modex_dynamics::Data::new(model);
     let mut out = Vec::with_capacity(states.len());
     for (i, s) in states.iter().enumerate() {
         model
@@ -51,10 +53,39 @@ pub fn eval(model: &Model, states: &[State]) -> Result<Value, String> {
             .map(|g| g.to_homogeneous())
             .collect();
         let j = jacobian_space(model, &mut data, &s.q).map_err(|e| e.to_string())?;
+        let j = to_rows(j);
+        let n = model.nq();
+        let zeros = vec![0.0; n];
+        let qd = s.qd.as_deref().unwrap_or(&zeros);
+        let qdd = s.qdd.as_deref().unwrap_or(&zeros);
+        let tau = s.tau.as_deref().unwrap_or(&zeros);
+        let d = &mut dyn_data;
+        let err = |e: modex_dynamics::DynamicsError| format!("state {i}: {e}");
+        let square = |m: &[f64]| m.chunks(n.max(1)).map(<[f64]>::to_vec).collect::<Vec<_>>();
+        let mass = square(modex_dynamics::crba(model, d, &s.q).map_err(err)?);
+        let rnea = modex_dynamics::rnea(model, d, &s.q, qd, qdd)
+            .map_err(err)?
+            .to_vec();
+        let aba = modex_dynamics::aba(model, d, &s.q, qd, tau)
+            .map_err(err)?
+            .to_vec();
+        let h = modex_dynamics::nonlinear_effects(model, d, &s.q, qd)
+            .map_err(err)?
+            .to_vec();
+        let g = modex_dynamics::generalized_gravity(model, d, &s.q)
+            .map_err(err)?
+            .to_vec();
+        let c = square(modex_dynamics::coriolis_matrix(model, d, &s.q, qd).map_err(err)?);
         out.push(json!({
             "tool_pose": tool.to_homogeneous(),
             "link_poses": links,
-            "jacobian_space": to_rows(j),
+            "jacobian_space": j,
+            "mass_matrix": mass,
+            "rnea": rnea,
+            "aba": aba,
+            "nonlinear_effects": h,
+            "gravity": g,
+            "coriolis_matrix": c,
         }));
     }
     Ok(Value::Array(out))

@@ -34,6 +34,14 @@ fn eval_prints_poses_and_jacobians() {
     assert_eq!(first["jacobian_space"].as_array().map(Vec::len), Some(6));
     assert_eq!(first["jacobian_space"][0].as_array().map(Vec::len), Some(7));
     assert_eq!(v.as_array().map(Vec::len), Some(2));
+    for key in ["mass_matrix", "coriolis_matrix"] {
+        assert_eq!(first[key].as_array().map(Vec::len), Some(7), "{key}");
+    }
+    for key in ["rnea", "aba", "nonlinear_effects", "gravity"] {
+        assert_eq!(v[1][key].as_array().map(Vec::len), Some(7), "{key}");
+    }
+    // At rest with zero torque, ABA is pure gravity: the extension joints fall (q̈ < 0).
+    assert!(first["aba"][0].as_f64().unwrap() < 0.0);
 }
 
 #[test]

@@ -1,1 +1,99 @@
-fn main() {}
+//! RNEA, CRBA, ABA, nonlinear effects, gravity and the Coriolis matrix on the 7-DOF robot and
+//! on 5-, 10-, 33- and 100-module chains (seeded states).
+
+// A benchmark may abort on a setup error; there is no caller to hand it to.
+#![allow(clippy::unwrap_used)]
+
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use modex_dynamics::{
+    Data, aba, coriolis_matrix, crba, generalized_gravity, nonlinear_effects, rnea,
+};
+use modex_kinematics::Model;
+use modex_kinematics::module::defaults;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::hint::black_box;
+
+fn robots() -> Vec<(String, Model)> {
+    let mut v = vec![(
+        "7dof".to_string(),
+        Model::from_description(&defaults::dissertation_7dof()).unwrap(),
+    )];
+    for n in [5, 10, 33, 100] {
+        v.push((
+            format!("hyper-{n}"),
+            Model::from_description(&defaults::hyper_chain(n)).unwrap(),
+        ));
+    }
+    v
+}
+
+struct States {
+    n: usize,
+    q: Vec<f64>,
+    v: Vec<f64>,
+    a: Vec<f64>,
+}
+
+const COUNT: usize = 64;
+
+fn states(model: &Model) -> States {
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
+    let n = model.nq();
+    let mut s = States {
+        n,
+        q: Vec::new(),
+        v: Vec::new(),
+        a: Vec::new(),
+    };
+    for _ in 0..COUNT {
+        let u: Vec<f64> = (0..n).map(|_| rng.random::<f64>()).collect();
+        s.q.extend(model.configuration_from_unit(&u));
+        s.v.extend((0..n).map(|_| rng.random_range(-1.5..1.5)));
+        s.a.extend((0..n).map(|_| rng.random_range(-3.0..3.0)));
+    }
+    s
+}
+
+fn bench(c: &mut Criterion) {
+    let algorithms = [
+        "rnea",
+        "crba",
+        "aba",
+        "nonlinear_effects",
+        "gravity",
+        "coriolis_matrix",
+    ];
+    for name in algorithms {
+        let mut g = c.benchmark_group(name);
+        for (robot, model) in robots() {
+            let s = states(&model);
+            let mut data = Data::new(&model);
+            let n = s.n;
+            let mut k = 0;
+            g.bench_function(BenchmarkId::from_parameter(&robot), |b| {
+                b.iter(|| {
+                    k = (k + 1) % COUNT;
+                    let (q, v, a) = (
+                        black_box(&s.q[k * n..(k + 1) * n]),
+                        black_box(&s.v[k * n..(k + 1) * n]),
+                        black_box(&s.a[k * n..(k + 1) * n]),
+                    );
+                    let out = match name {
+                        "rnea" => rnea(&model, &mut data, q, v, a).unwrap(),
+                        "crba" => crba(&model, &mut data, q).unwrap(),
+                        "aba" => aba(&model, &mut data, q, v, a).unwrap(),
+                        "nonlinear_effects" => nonlinear_effects(&model, &mut data, q, v).unwrap(),
+                        "gravity" => generalized_gravity(&model, &mut data, q).unwrap(),
+                        _ => coriolis_matrix(&model, &mut data, q, v).unwrap(),
+                    };
+                    black_box(out[0]);
+                })
+            });
+        }
+        g.finish();
+    }
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

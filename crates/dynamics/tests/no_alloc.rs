@@ -1,0 +1,80 @@
+//! RNEA, CRBA, ABA, h, φ, C and the energies allocate nothing once `Data` exists
+//! (a counting global allocator, in its own test binary).
+
+use modex_dynamics::{
+    Data, aba, coriolis_matrix, crba, generalized_gravity, kinetic_energy, mass_matrix_cholesky,
+    nonlinear_effects, potential_energy, rnea, solve_mass_matrix,
+};
+use modex_kinematics::Model;
+use modex_kinematics::module::defaults;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    static ACTIVE: Cell<bool> = const { Cell::new(false) };
+}
+
+#[allow(unsafe_code)]
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        if ACTIVE.with(Cell::get) {
+            ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        }
+        // SAFETY: forwarding the caller's layout to the system allocator.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: ptr was allocated by System with this layout.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        if ACTIVE.with(Cell::get) {
+            ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        }
+        // SAFETY: as above.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn count<F: FnMut()>(mut f: F) -> usize {
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    ACTIVE.with(|a| a.set(true));
+    f();
+    ACTIVE.with(|a| a.set(false));
+    ALLOCATIONS.load(Ordering::SeqCst) - before
+}
+
+#[test]
+fn dynamics_hot_paths_do_not_allocate() {
+    assert!(count(|| drop(std::hint::black_box(vec![1u8; 16]))) > 0);
+    for desc in [defaults::dissertation_7dof(), defaults::hyper_chain(33)] {
+        let model = Model::from_description(&desc).unwrap();
+        let mut data = Data::new(&model);
+        let n = model.nq();
+        let q: Vec<f64> = (0..n).map(|i| 0.01 * i as f64).collect();
+        let v: Vec<f64> = (0..n).map(|i| 0.1 - 0.02 * i as f64).collect();
+        let mut b = v.clone();
+        let allocations = count(|| {
+            for _ in 0..5 {
+                rnea(&model, &mut data, &q, &v, &v).unwrap();
+                crba(&model, &mut data, &q).unwrap();
+                mass_matrix_cholesky(&model, &mut data).unwrap();
+                solve_mass_matrix(&model, &data, &mut b).unwrap();
+                aba(&model, &mut data, &q, &v, &v).unwrap();
+                nonlinear_effects(&model, &mut data, &q, &v).unwrap();
+                generalized_gravity(&model, &mut data, &q).unwrap();
+                coriolis_matrix(&model, &mut data, &q, &v).unwrap();
+                std::hint::black_box(kinetic_energy(&model, &mut data, &q, &v).unwrap());
+                std::hint::black_box(potential_energy(&model, &mut data, &q).unwrap());
+            }
+        });
+        assert_eq!(allocations, 0, "{}: {allocations} allocations", model.name);
+    }
+}
