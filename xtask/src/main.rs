@@ -1,6 +1,7 @@
 //! The modex command line (`cargo xtask …`).
 
 mod eval;
+mod figures;
 mod output;
 mod reproduce;
 mod robots;

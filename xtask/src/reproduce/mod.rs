@@ -1,5 +1,6 @@
 //! `cargo xtask reproduce`: regenerates the dissertation's results into `target/reproduce/`.
 
+pub mod dynamics;
 pub mod kinematics;
 
 use crate::output::{experiment_dir, write_json};
@@ -47,10 +48,16 @@ pub struct Experiment {
 }
 
 /// Every experiment, in run order, with a one-line description.
-pub const EXPERIMENTS: &[(&str, &str)] = &[(
-    "kinematics",
-    "E3: closed-form vs PoE FK and Jacobians, errata of eqs. 11, 13, 16",
-)];
+pub const EXPERIMENTS: &[(&str, &str)] = &[
+    (
+        "kinematics",
+        "E3: closed-form vs PoE FK and Jacobians, errata of eqs. 11, 13, 16",
+    ),
+    (
+        "dynamics",
+        "E2: static torques 0 -> 30 deg (Fig. 4), global matrix form vs recursive, Chapter IV errata",
+    ),
+];
 
 /// Runs the named experiments (all when empty) and writes the index.
 pub fn run(names: &[String], out: &Path) -> Result<(), String> {
@@ -75,6 +82,7 @@ pub fn run(names: &[String], out: &Path) -> Result<(), String> {
         let dir = experiment_dir(out, name)?;
         let exp = match name {
             "kinematics" => kinematics::run(&robot, &dir)?,
+            "dynamics" => dynamics::run(&robot, &dir)?,
             other => return Err(format!("experiment `{other}` is listed but not wired")),
         };
         eprintln!(
