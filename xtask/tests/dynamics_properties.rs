@@ -128,3 +128,31 @@ proptest! {
         prop_assert!((de - power).abs() <= 1e-6 * s + 1e-9 * e0.abs() + 1e-12, "dE/dt = {de}, q̇ᵀτ = {power}");
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+
+    /// The general-placement (`Se3`) code path equals the axis-specialised one on models where
+    /// both apply; modules only produce translation placements, so force the general path.
+    #[test]
+    fn general_placement_path_agrees((model, q, v) in model_and_state(20)) {
+        let mut general = model.clone();
+        general.translation_placements = false;
+        let n = model.nq();
+        let a: Vec<f64> = (0..n).map(|i| 0.2 * i as f64 - 1.0).collect();
+        let (mut d1, mut d2) = (Data::new(&model), Data::new(&general));
+        let close = |x: &[f64], y: &[f64]| x.iter().zip(y).all(|(p, q)| (p - q).abs() <= 1e-12 * (1.0 + q.abs()));
+        prop_assert!(close(&rnea(&model, &mut d1, &q, &v, &a).unwrap(), rnea(&general, &mut d2, &q, &v, &a).unwrap()));
+        prop_assert!(close(&aba(&model, &mut d1, &q, &v, &a).unwrap(), aba(&general, &mut d2, &q, &v, &a).unwrap()));
+        prop_assert!(close(&crba(&model, &mut d1, &q).unwrap(), crba(&general, &mut d2, &q).unwrap()));
+        let g1 = modex_kinematics::tool_pose(&model, &q).unwrap();
+        let g2 = modex_kinematics::tool_pose(&general, &q).unwrap();
+        prop_assert!(g1.max_abs_diff(&g2) <= 1e-14);
+        let mut p1 = vec![glam::DVec3::ZERO; 9];
+        let mut p2 = p1.clone();
+        let qs: Vec<f64> = (0..9).flat_map(|_| q.iter().copied()).collect();
+        modex_kinematics::tool_positions(&model, &qs, &mut p1).unwrap();
+        modex_kinematics::tool_positions(&general, &qs, &mut p2).unwrap();
+        prop_assert!(p1.iter().zip(&p2).all(|(a, b)| (*a - *b).length() <= 1e-14));
+    }
+}

@@ -3,10 +3,11 @@
 
 use crate::data::{ArticulatedInertia, Data};
 use crate::error::DynamicsError;
-use crate::motion;
+use crate::motion::{self, AxisTransform, JointFrame};
 use crate::rnea::{base_acceleration, check};
 use glam::{DMat3, DVec3};
 use modex_kinematics::Model;
+use modex_lie::Se3;
 
 #[inline(always)]
 fn outer(a: DVec3, b: DVec3) -> DMat3 {
@@ -25,15 +26,30 @@ pub fn aba<'d>(
     check(model, "q", q)?;
     check(model, "qd", qd)?;
     check(model, "tau", tau)?;
+    if model.translation_placements {
+        aba_with::<AxisTransform>(model, data, q, qd, tau)?;
+    } else {
+        aba_with::<Se3>(model, data, q, qd, tau)?;
+    }
+    Ok(&data.qdd)
+}
+
+#[inline(always)]
+fn aba_with<X: JointFrame>(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    qd: &[f64],
+    tau: &[f64],
+) -> Result<(), DynamicsError> {
     let n = model.nq();
-    let t = model.translation_placements;
     // Pass 1: frames, velocities, velocity-product accelerations c_i, rigid inertias and biases.
     let mut v_parent = modex_lie::Twist::ZERO;
     for (i, j) in model.joints.iter().enumerate() {
-        let x = motion::parent_from_joint(&j.parent_from_joint, t, j.motion, q[i]);
-        data.parent_from_joint[i] = x;
+        let x = X::build(&j.parent_from_joint, j.motion, q[i]);
+        x.store(data, i);
         let sqd = motion::twist(j.motion, qd[i]);
-        let v = x.adjoint_inverse_act(&v_parent) + sqd;
+        let v = x.inverse_act(&v_parent) + sqd;
         data.velocity[i] = v;
         data.acceleration[i] = v.ad(&sqd);
         let inertia = &data.body_inertia[i];
@@ -62,8 +78,8 @@ pub fn aba<'d>(
             };
             let c = data.acceleration[i];
             let pa = data.bias[i] + reduced.apply(&c) + u_col * (u * inv_d);
-            let x = data.parent_from_joint[i];
-            let moved = reduced.to_parent(&x);
+            let x = X::load(data, i);
+            let moved = reduced.expressed_in_parent_with(&x);
             data.articulated[i - 1].add_assign(&moved);
             let moved_bias = x.act_wrench(&pa);
             data.bias[i - 1] += moved_bias;
@@ -73,7 +89,9 @@ pub fn aba<'d>(
     let mut a_parent = base_acceleration(model, true);
     for i in 0..n {
         let m = model.joints[i].motion;
-        let a = data.parent_from_joint[i].adjoint_inverse_act(&a_parent) + data.acceleration[i];
+        let x = X::load(data, i);
+        data.parent_from_joint[i] = x.se3();
+        let a = x.inverse_act(&a_parent) + data.acceleration[i];
         let (d, u) = data.d_u[i];
         let qdd = (u - data.u_col[i].dot(&a)) / d;
         data.qdd[i] = qdd;
@@ -81,5 +99,5 @@ pub fn aba<'d>(
         data.acceleration[i] = a;
         a_parent = a;
     }
-    Ok(&data.qdd)
+    Ok(())
 }

@@ -40,13 +40,16 @@ impl ArticulatedInertia {
     /// Expressed in the parent frame: Ad_{X⁻¹}ᵀ I Ad_{X⁻¹} for X = parent_from_child.
     #[inline(always)]
     #[must_use]
-    pub fn to_parent(&self, x: &Se3) -> Self {
-        let r = x.rotation;
-        let rt = r.transpose();
-        let a = r * self.a * rt;
-        let b = r * self.b * rt;
-        let d = r * self.d * rt;
-        let p = modex_lie::hat(x.translation);
+    pub fn expressed_in_parent(&self, x: &Se3) -> Self {
+        self.expressed_in_parent_with(x)
+    }
+
+    #[inline(always)]
+    pub(crate) fn expressed_in_parent_with<X: crate::motion::JointFrame>(&self, x: &X) -> Self {
+        let a = x.conjugate(self.a);
+        let b = x.conjugate(self.b);
+        let d = x.conjugate(self.d);
+        let p = modex_lie::hat(x.translation());
         let pa = p * a;
         // Top-right −A′p̂ + B′, bottom-right −p̂A′p̂ + p̂B′ − B′ᵀp̂ + D′.
         let pb = p * b;
@@ -89,6 +92,8 @@ pub struct Data {
     pub coriolis: Vec<f64>,
     /// Written by `mass_matrix_cholesky`: the lower Cholesky factor of M, n×n row-major.
     pub mass_matrix_factor: Vec<f64>,
+    /// f_{i−1,i} in axis-specialised form (translation placements only).
+    pub(crate) axis_transform: Vec<crate::motion::AxisTransform>,
     /// Rigid-body inertias in origin form, in each body's frame (copied from the model).
     pub(crate) body_inertia: Vec<OriginInertia>,
     /// Composite or world-frame inertias (scratch).
@@ -125,6 +130,11 @@ impl Data {
             mass_matrix: vec![0.0; n * n],
             coriolis: vec![0.0; n * n],
             mass_matrix_factor: vec![0.0; n * n],
+            axis_transform: model
+                .joints
+                .iter()
+                .map(|j| crate::motion::AxisTransform::new(&j.parent_from_joint, j.motion, 0.0))
+                .collect(),
             body_inertia: model
                 .joints
                 .iter()

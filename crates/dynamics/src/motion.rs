@@ -68,3 +68,223 @@ pub(crate) fn parent_from_joint(
         }
     }
 }
+
+/// f_{i−1,i}(q) for a joint whose placement is a pure translation t: X = (R_k(q), t) for a
+/// revolute joint about axis k, (I, t + q e_k) for a prismatic one. Its actions on twists and
+/// wrenches rotate two coordinates instead of multiplying 3×3 matrices.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct AxisTransform {
+    /// The joint axis: 0, 1, 2 for x, y, z.
+    k: usize,
+    /// Whether the joint rotates (else R = I).
+    revolute: bool,
+    c: f64,
+    s: f64,
+    /// The translation of X.
+    pub(crate) p: DVec3,
+}
+
+#[inline(always)]
+fn others(k: usize) -> (usize, usize) {
+    ((k + 1) % 3, (k + 2) % 3)
+}
+
+impl AxisTransform {
+    #[inline(always)]
+    pub(crate) fn new(placement: &Se3, m: JointMotion, q: f64) -> Self {
+        let k = match m.axis() {
+            modex_kinematics::Axis::X => 0,
+            modex_kinematics::Axis::Y => 1,
+            modex_kinematics::Axis::Z => 2,
+        };
+        let t = placement.translation;
+        if m.kind() == modex_kinematics::JointKind::Revolute {
+            let (s, c) = modex_lie::trig::sin_cos(q);
+            Self {
+                k,
+                revolute: true,
+                c,
+                s,
+                p: t,
+            }
+        } else {
+            let mut p = t;
+            p[k] += q;
+            Self {
+                k,
+                revolute: false,
+                c: 1.0,
+                s: 0.0,
+                p,
+            }
+        }
+    }
+
+    /// R v.
+    #[inline(always)]
+    pub(crate) fn rotate(&self, v: DVec3) -> DVec3 {
+        if !self.revolute {
+            return v;
+        }
+        let (i, j) = others(self.k);
+        let mut out = v;
+        out[i] = self.c * v[i] - self.s * v[j];
+        out[j] = self.s * v[i] + self.c * v[j];
+        out
+    }
+
+    /// Rᵀ v.
+    #[inline(always)]
+    pub(crate) fn rotate_back(&self, v: DVec3) -> DVec3 {
+        if !self.revolute {
+            return v;
+        }
+        let (i, j) = others(self.k);
+        let mut out = v;
+        out[i] = self.c * v[i] + self.s * v[j];
+        out[j] = self.c * v[j] - self.s * v[i];
+        out
+    }
+
+    /// Ad_{X⁻¹} ξ = (Rᵀ(v − p × ω), Rᵀ ω).
+    #[inline(always)]
+    pub(crate) fn inverse_act(&self, xi: &Twist) -> Twist {
+        Twist::new(
+            self.rotate_back(xi.v - self.p.cross(xi.w)),
+            self.rotate_back(xi.w),
+        )
+    }
+
+    /// Ad_{X⁻¹}ᵀ F = (R f, R τ + p × R f): a child-frame wrench in the parent frame.
+    #[inline(always)]
+    pub(crate) fn act_wrench(&self, f: &Wrench) -> Wrench {
+        let ff = self.rotate(f.f);
+        Wrench::new(ff, self.rotate(f.t) + self.p.cross(ff))
+    }
+
+    /// R M Rᵀ for a 3×3 matrix.
+    #[inline(always)]
+    pub(crate) fn conjugate(&self, m: glam::DMat3) -> glam::DMat3 {
+        if !self.revolute {
+            return m;
+        }
+        let (i, j) = others(self.k);
+        let (c, s) = (self.c, self.s);
+        let mut a = m.to_cols_array_2d(); // a[col][row]
+        // rows: (R M)_i = c M_i − s M_j, (R M)_j = s M_i + c M_j
+        for col in a.iter_mut() {
+            let (mi, mj) = (col[i], col[j]);
+            col[i] = c * mi - s * mj;
+            col[j] = s * mi + c * mj;
+        }
+        // columns: (X Rᵀ)_i = c X_i − s X_j, (X Rᵀ)_j = s X_i + c X_j
+        let (xi, xj) = (a[i], a[j]);
+        for r in 0..3 {
+            a[i][r] = c * xi[r] - s * xj[r];
+            a[j][r] = s * xi[r] + c * xj[r];
+        }
+        glam::DMat3::from_cols_array_2d(&a)
+    }
+
+    /// As an `Se3`.
+    #[inline(always)]
+    pub(crate) fn to_se3(self) -> Se3 {
+        let r = glam::DMat3::from_cols(
+            self.rotate(DVec3::X),
+            self.rotate(DVec3::Y),
+            self.rotate(DVec3::Z),
+        );
+        Se3::from_rotation_translation(r, self.p)
+    }
+}
+
+/// The two representations of f_{i−1,i}: the axis-specialised one for translation placements
+/// (every module joint) and the general `Se3`. Algorithms are written once over this trait.
+pub(crate) trait JointFrame: Copy {
+    /// f_{i−1,i}(q).
+    fn build(placement: &Se3, m: JointMotion, q: f64) -> Self;
+    /// Ad_{X⁻¹} ξ.
+    fn inverse_act(&self, xi: &Twist) -> Twist;
+    /// Ad_{X⁻¹}ᵀ F.
+    fn act_wrench(&self, f: &Wrench) -> Wrench;
+    /// As an `Se3`.
+    fn se3(&self) -> Se3;
+    /// R M Rᵀ.
+    fn conjugate(&self, m: glam::DMat3) -> glam::DMat3;
+    /// The translation p.
+    fn translation(&self) -> DVec3;
+    /// Stores it in the data's buffer for joint i.
+    fn store(self, data: &mut crate::data::Data, i: usize);
+    /// Reads it back.
+    fn load(data: &crate::data::Data, i: usize) -> Self;
+}
+
+impl JointFrame for AxisTransform {
+    #[inline(always)]
+    fn build(placement: &Se3, m: JointMotion, q: f64) -> Self {
+        AxisTransform::new(placement, m, q)
+    }
+    #[inline(always)]
+    fn inverse_act(&self, xi: &Twist) -> Twist {
+        AxisTransform::inverse_act(self, xi)
+    }
+    #[inline(always)]
+    fn act_wrench(&self, f: &Wrench) -> Wrench {
+        AxisTransform::act_wrench(self, f)
+    }
+    #[inline(always)]
+    fn se3(&self) -> Se3 {
+        self.to_se3()
+    }
+    #[inline(always)]
+    fn conjugate(&self, m: glam::DMat3) -> glam::DMat3 {
+        AxisTransform::conjugate(self, m)
+    }
+    #[inline(always)]
+    fn translation(&self) -> DVec3 {
+        self.p
+    }
+    #[inline(always)]
+    fn store(self, data: &mut crate::data::Data, i: usize) {
+        data.axis_transform[i] = self;
+    }
+    #[inline(always)]
+    fn load(data: &crate::data::Data, i: usize) -> Self {
+        data.axis_transform[i]
+    }
+}
+
+impl JointFrame for Se3 {
+    #[inline(always)]
+    fn build(placement: &Se3, m: JointMotion, q: f64) -> Self {
+        parent_from_joint(placement, false, m, q)
+    }
+    #[inline(always)]
+    fn inverse_act(&self, xi: &Twist) -> Twist {
+        self.adjoint_inverse_act(xi)
+    }
+    #[inline(always)]
+    fn act_wrench(&self, f: &Wrench) -> Wrench {
+        Se3::act_wrench(self, f)
+    }
+    #[inline(always)]
+    fn se3(&self) -> Se3 {
+        *self
+    }
+    #[inline(always)]
+    fn conjugate(&self, m: glam::DMat3) -> glam::DMat3 {
+        self.rotation * m * self.rotation.transpose()
+    }
+    #[inline(always)]
+    fn translation(&self) -> DVec3 {
+        self.translation
+    }
+    #[inline(always)]
+    fn store(self, data: &mut crate::data::Data, i: usize) {
+        data.parent_from_joint[i] = self;
+    }
+    #[inline(always)]
+    fn load(data: &crate::data::Data, i: usize) -> Self {
+        data.parent_from_joint[i]
+    }
+}

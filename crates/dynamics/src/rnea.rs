@@ -3,9 +3,9 @@
 
 use crate::data::Data;
 use crate::error::DynamicsError;
-use crate::motion;
+use crate::motion::{self, AxisTransform, JointFrame};
 use modex_kinematics::Model;
-use modex_lie::{Twist, Wrench};
+use modex_lie::{Se3, Twist, Wrench};
 
 /// The base acceleration V̇₀ = (−g, 0) in the base frame: gravity as a fictitious upward
 /// acceleration of the base (SPEC D2.15: V̇₀ = 0 would make the gravity term vanish).
@@ -27,7 +27,7 @@ pub(crate) fn check(model: &Model, what: &'static str, x: &[f64]) -> Result<(), 
 
 /// Forward pass: f_{i−1,i}, V_i, V̇_i and the body wrench balance J_i V̇_i − ad*_{V_i} J_i V_i.
 #[inline(always)]
-pub(crate) fn forward_pass(
+fn forward_pass_with<X: JointFrame>(
     model: &Model,
     data: &mut Data,
     q: &[f64],
@@ -35,15 +35,14 @@ pub(crate) fn forward_pass(
     qdd: Option<&[f64]>,
     a0: Twist,
 ) {
-    let t = model.translation_placements;
     let mut v_parent = Twist::ZERO;
     let mut a_parent = a0;
     for (i, j) in model.joints.iter().enumerate() {
-        let x = motion::parent_from_joint(&j.parent_from_joint, t, j.motion, q[i]);
-        data.parent_from_joint[i] = x;
+        let x = X::build(&j.parent_from_joint, j.motion, q[i]);
+        x.store(data, i);
         let sqd = motion::twist(j.motion, qd.map_or(0.0, |v| v[i]));
-        let v = x.adjoint_inverse_act(&v_parent) + sqd;
-        let a = x.adjoint_inverse_act(&a_parent)
+        let v = x.inverse_act(&v_parent) + sqd;
+        let a = x.inverse_act(&a_parent)
             + motion::twist(j.motion, qdd.map_or(0.0, |v| v[i]))
             + v.ad(&sqd);
         let inertia = &data.body_inertia[i];
@@ -55,16 +54,46 @@ pub(crate) fn forward_pass(
     }
 }
 
-/// Backward pass: F_i += Ad*_{f⁻¹_{i,i+1}} F_{i+1}, τ_i = S_iᵀ F_i.
+/// Backward pass: F_i += Ad*_{f⁻¹_{i,i+1}} F_{i+1}, τ_i = S_iᵀ F_i; also writes the
+/// `parent_from_joint` frames for the caller.
 #[inline(always)]
-pub(crate) fn backward_pass(model: &Model, data: &mut Data) {
+fn backward_pass_with<X: JointFrame>(model: &Model, data: &mut Data) {
     for i in (0..model.nq()).rev() {
         let f = data.wrench[i];
         data.tau[i] = motion::project(model.joints[i].motion, &f);
+        let x = X::load(data, i);
         if i > 0 {
-            let moved = data.parent_from_joint[i].act_wrench(&f);
+            let moved = x.act_wrench(&f);
             data.wrench[i - 1] += moved;
         }
+        data.parent_from_joint[i] = x.se3();
+    }
+}
+
+/// The forward pass with the joint-frame representation chosen for the model.
+#[inline(always)]
+pub(crate) fn forward_pass(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    qd: Option<&[f64]>,
+    qdd: Option<&[f64]>,
+    a0: Twist,
+) {
+    if model.translation_placements {
+        forward_pass_with::<AxisTransform>(model, data, q, qd, qdd, a0);
+    } else {
+        forward_pass_with::<Se3>(model, data, q, qd, qdd, a0);
+    }
+}
+
+/// The backward pass matching [`forward_pass`].
+#[inline(always)]
+pub(crate) fn backward_pass(model: &Model, data: &mut Data) {
+    if model.translation_placements {
+        backward_pass_with::<AxisTransform>(model, data);
+    } else {
+        backward_pass_with::<Se3>(model, data);
     }
 }
 

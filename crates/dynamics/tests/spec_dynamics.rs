@@ -191,7 +191,11 @@ fn rk4_energy_drift(model: &Model, q0: &[f64], qd0: &[f64], h: f64, steps: usize
     let mut data = Data::new(model);
     let n = model.nq();
     let zero = vec![0.0; n];
-    let mut accel = |q: &[f64], qd: &[f64]| aba(model, &mut data, q, qd, &zero).expect("valid state").to_vec();
+    let mut accel = |q: &[f64], qd: &[f64]| {
+        aba(model, &mut data, q, qd, &zero)
+            .expect("valid state")
+            .to_vec()
+    };
     let (mut q, mut qd) = (q0.to_vec(), qd0.to_vec());
     let mut data_e = Data::new(model);
     let mut energy = |q: &[f64], qd: &[f64]| {
