@@ -142,9 +142,9 @@ proptest! {
         let a: Vec<f64> = (0..n).map(|i| 0.2 * i as f64 - 1.0).collect();
         let (mut d1, mut d2) = (Data::new(&model), Data::new(&general));
         let close = |x: &[f64], y: &[f64]| x.iter().zip(y).all(|(p, q)| (p - q).abs() <= 1e-12 * (1.0 + q.abs()));
-        prop_assert!(close(&rnea(&model, &mut d1, &q, &v, &a).unwrap(), rnea(&general, &mut d2, &q, &v, &a).unwrap()));
-        prop_assert!(close(&aba(&model, &mut d1, &q, &v, &a).unwrap(), aba(&general, &mut d2, &q, &v, &a).unwrap()));
-        prop_assert!(close(&crba(&model, &mut d1, &q).unwrap(), crba(&general, &mut d2, &q).unwrap()));
+        prop_assert!(close(rnea(&model, &mut d1, &q, &v, &a).unwrap(), rnea(&general, &mut d2, &q, &v, &a).unwrap()));
+        prop_assert!(close(aba(&model, &mut d1, &q, &v, &a).unwrap(), aba(&general, &mut d2, &q, &v, &a).unwrap()));
+        prop_assert!(close(crba(&model, &mut d1, &q).unwrap(), crba(&general, &mut d2, &q).unwrap()));
         let g1 = modex_kinematics::tool_pose(&model, &q).unwrap();
         let g2 = modex_kinematics::tool_pose(&general, &q).unwrap();
         prop_assert!(g1.max_abs_diff(&g2) <= 1e-14);
