@@ -4,26 +4,19 @@
 
 use crate::data::Data;
 use crate::error::DynamicsError;
-use crate::motion;
 use crate::rnea::check;
-use modex_kinematics::{JointMotion, Model};
-use modex_lie::{Se3, Twist};
-
-#[inline(always)]
-fn space_screw(frame: &Se3, m: JointMotion) -> Twist {
-    frame.adjoint_act(&motion::twist(m, 1.0))
-}
+use modex_kinematics::Model;
+use modex_kinematics::fk::step;
+use modex_kinematics::jacobian::space_column;
 
 /// World frames g_i, world screws s_i and world-frame body inertias (into `data.composite`).
 pub(crate) fn world_pass(model: &Model, data: &mut Data, q: &[f64]) {
     let t = model.translation_placements;
     let mut g = model.world_from_base;
     for (i, j) in model.joints.iter().enumerate() {
-        let x = motion::parent_from_joint(&j.parent_from_joint, t, j.motion, q[i]);
-        data.parent_from_joint[i] = x;
-        g = g * x;
+        g = step(&g, &j.parent_from_joint, t, j.motion, q[i]);
         data.world_from_joint[i] = g;
-        data.screw_world[i] = space_screw(&g, j.motion);
+        data.screw_world[i] = space_column(&g, j.motion);
         data.composite[i] = data.body_inertia[i].transformed(&g);
     }
 }

@@ -72,7 +72,8 @@ impl ArticulatedInertia {
 /// Work buffers of the dynamics algorithms, sized for one model (`Data::new(&model)`).
 #[derive(Clone, Debug)]
 pub struct Data {
-    /// Written by every algorithm: f_{i−1,i}(q), pose of joint frame i in its parent's frame.
+    /// Written by `rnea` (and `nonlinear_effects`, `generalized_gravity`, …) and `aba`:
+    /// f_{i−1,i}(q), the pose of joint frame i in its parent's frame.
     pub parent_from_joint: Vec<Se3>,
     /// Written by `crba`, `coriolis_matrix`, `potential_energy`: pose of joint frame i in the world.
     pub world_from_joint: Vec<Se3>,

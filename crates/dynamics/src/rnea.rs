@@ -27,12 +27,12 @@ pub(crate) fn check(model: &Model, what: &'static str, x: &[f64]) -> Result<(), 
 
 /// Forward pass: f_{i−1,i}, V_i, V̇_i and the body wrench balance J_i V̇_i − ad*_{V_i} J_i V_i.
 #[inline(always)]
-fn forward_pass_with<X: JointFrame>(
+fn forward_pass_with<X: JointFrame, const VEL: bool, const ACC: bool>(
     model: &Model,
     data: &mut Data,
     q: &[f64],
-    qd: Option<&[f64]>,
-    qdd: Option<&[f64]>,
+    qd: &[f64],
+    qdd: &[f64],
     a0: Twist,
 ) {
     let mut v_parent = Twist::ZERO;
@@ -40,13 +40,24 @@ fn forward_pass_with<X: JointFrame>(
     for (i, j) in model.joints.iter().enumerate() {
         let x = X::build(&j.parent_from_joint, j.motion, q[i]);
         x.store(data, i);
-        let sqd = motion::twist(j.motion, qd.map_or(0.0, |v| v[i]));
-        let v = x.inverse_act(&v_parent) + sqd;
-        let a = x.inverse_act(&a_parent)
-            + motion::twist(j.motion, qdd.map_or(0.0, |v| v[i]))
-            + v.ad(&sqd);
         let inertia = &data.body_inertia[i];
-        data.wrench[i] = inertia.apply(&a) - v.ad_dual(&inertia.apply(&v));
+        // Without velocities (gravity, mass-matrix columns) the twist and its products vanish.
+        let (v, a, f) = if VEL {
+            let sqd = motion::twist(j.motion, qd[i]);
+            let v = x.inverse_act(&v_parent) + sqd;
+            let mut a = x.inverse_act(&a_parent) + v.ad(&sqd);
+            if ACC {
+                a += motion::twist(j.motion, qdd[i]);
+            }
+            (v, a, inertia.apply(&a) - v.ad_dual(&inertia.apply(&v)))
+        } else {
+            let mut a = x.inverse_act(&a_parent);
+            if ACC {
+                a += motion::twist(j.motion, qdd[i]);
+            }
+            (Twist::ZERO, a, inertia.apply(&a))
+        };
+        data.wrench[i] = f;
         data.velocity[i] = v;
         data.acceleration[i] = a;
         v_parent = v;
@@ -70,7 +81,8 @@ fn backward_pass_with<X: JointFrame>(model: &Model, data: &mut Data) {
     }
 }
 
-/// The forward pass with the joint-frame representation chosen for the model.
+/// The forward pass with the joint-frame representation chosen for the model; `None`
+/// velocities or accelerations are zero and their terms are skipped at compile time.
 #[inline(always)]
 pub(crate) fn forward_pass(
     model: &Model,
@@ -80,10 +92,20 @@ pub(crate) fn forward_pass(
     qdd: Option<&[f64]>,
     a0: Twist,
 ) {
+    macro_rules! go {
+        ($x:ty) => {
+            match (qd, qdd) {
+                (Some(v), Some(a)) => forward_pass_with::<$x, true, true>(model, data, q, v, a, a0),
+                (Some(v), None) => forward_pass_with::<$x, true, false>(model, data, q, v, &[], a0),
+                (None, Some(a)) => forward_pass_with::<$x, false, true>(model, data, q, &[], a, a0),
+                (None, None) => forward_pass_with::<$x, false, false>(model, data, q, &[], &[], a0),
+            }
+        };
+    }
     if model.translation_placements {
-        forward_pass_with::<AxisTransform>(model, data, q, qd, qdd, a0);
+        go!(AxisTransform)
     } else {
-        forward_pass_with::<Se3>(model, data, q, qd, qdd, a0);
+        go!(Se3)
     }
 }
 

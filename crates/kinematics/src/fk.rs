@@ -12,7 +12,7 @@ use rayon::prelude::*;
 /// world_from_joint_i = world_from_parent · parent_from_joint · e^{[S_i] q}, without general
 /// 3×3 products: an axis-aligned joint rotates two columns or shifts the origin.
 #[inline(always)]
-pub(crate) fn step(
+pub fn step(
     parent: &Se3,
     placement: &Se3,
     translation_only: bool,

@@ -8,7 +8,8 @@ use modex_lie::{Se3, Twist};
 
 /// Column i of the spatial Jacobian from joint frame i: Ad_{world_from_joint_i} S_i.
 #[inline(always)]
-fn space_column(frame: &Se3, motion: JointMotion) -> Twist {
+#[must_use]
+pub fn space_column(frame: &Se3, motion: JointMotion) -> Twist {
     let r = frame.rotation;
     let p = frame.translation;
     match motion {

@@ -331,12 +331,22 @@ impl OriginInertia {
         let r = a_from_b.rotation;
         let p = a_from_b.translation;
         let hr = r * self.first_moment;
-        let ph = hat(p);
-        let hh = hat(hr);
+        // ĥp̂ + p̂ĥ = p hᵀ + h pᵀ − 2(h·p) I and p̂² = p pᵀ − |p|² I, so everything but R Ī Rᵀ
+        // is a symmetric rank-2 update plus a multiple of the identity.
+        let m = self.mass;
+        let diag = 2.0 * hr.dot(p) + m * p.length_squared();
+        let w = hr + p * (0.5 * m); // p hᵀ + h pᵀ + m p pᵀ = p wᵀ + w pᵀ
+        let ri = r * self.inertia;
+        let rot = DMat3::from_cols(ri * r.row(0), ri * r.row(1), ri * r.row(2));
+        let col = |c: DVec3, pc: f64, wc: f64, e: DVec3| c - p * wc - w * pc + e * diag;
         Self {
-            mass: self.mass,
-            first_moment: hr + p * self.mass,
-            inertia: r * self.inertia * r.transpose() - (hh * ph + ph * hh) - (ph * ph) * self.mass,
+            mass: m,
+            first_moment: hr + p * m,
+            inertia: DMat3::from_cols(
+                col(rot.x_axis, p.x, w.x, DVec3::X),
+                col(rot.y_axis, p.y, w.y, DVec3::Y),
+                col(rot.z_axis, p.z, w.z, DVec3::Z),
+            ),
         }
     }
 
