@@ -15,17 +15,10 @@ use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;
 
 fn robots() -> Vec<(String, Model)> {
-    let mut v = vec![(
-        "7dof".to_string(),
-        Model::from_description(&defaults::dissertation_7dof()).unwrap(),
-    )];
-    for n in [5, 10, 33, 100] {
-        v.push((
-            format!("hyper-{n}"),
-            Model::from_description(&defaults::hyper_chain(n)).unwrap(),
-        ));
-    }
-    v
+    defaults::benchmark_robots()
+        .into_iter()
+        .map(|(name, d)| (name, Model::from_description(&d).unwrap()))
+        .collect()
 }
 
 struct States {

@@ -336,6 +336,15 @@ pub mod defaults {
         }
     }
 
+    /// The robots every benchmark measures: the 7-DOF robot and 5-, 10-, 33- and 100-module
+    /// chains, with short names (`7dof`, `hyper-5`, …).
+    #[must_use]
+    pub fn benchmark_robots() -> Vec<(String, RobotDescription)> {
+        let mut v = vec![("7dof".to_string(), dissertation_7dof())];
+        v.extend([5, 10, 33, 100].map(|n| (format!("hyper-{n}"), hyper_chain(n))));
+        v
+    }
+
     /// A chain of `n` modules ("hyper-N"): n Extendable3 modules with the module-2 parameters
     /// of the 7-DOF robot, then the end effector; 3n + 1 joints.
     #[must_use]

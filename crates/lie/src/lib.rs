@@ -7,6 +7,8 @@ pub mod se3;
 pub mod so3;
 #[cfg(feature = "proptest-support")]
 pub mod strategies;
+#[cfg(feature = "proptest-support")]
+pub mod testing;
 pub mod trig;
 pub mod twist;
 
