@@ -41,6 +41,15 @@ proptest! {
     }
 
     #[test]
+    fn crba_in_body_and_world_frames_agree((model, q, _v) in model_and_state(30)) {
+        let mut data = Data::new(&model);
+        let body = modex_dynamics::crba_body_frame(&model, &mut data, &q).unwrap().to_vec();
+        let world = modex_dynamics::crba_world_frame(&model, &mut data, &q).unwrap().to_vec();
+        let s = scale(&world);
+        prop_assert!(body.iter().zip(&world).all(|(a, b)| (a - b).abs() <= 1e-12 * s));
+    }
+
+    #[test]
     fn aba_inverts_rnea((model, q, v) in model_and_state(30), seed in 0u64..1000) {
         let mut data = Data::new(&model);
         let n = model.nq();

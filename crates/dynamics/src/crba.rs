@@ -4,6 +4,7 @@
 
 use crate::data::Data;
 use crate::error::DynamicsError;
+use crate::motion::{self, AxisTransform, JointFrame, inertia_in_parent};
 use crate::rnea::check;
 use modex_kinematics::Model;
 use modex_kinematics::fk::step;
@@ -21,9 +22,72 @@ pub(crate) fn world_pass(model: &Model, data: &mut Data, q: &[f64]) {
     }
 }
 
+/// Up to this many joints CRBA runs in body frames (composite inertias moved down the chain,
+/// then each column carried up by joint transforms: i transforms for column i); beyond it, in
+/// world coordinates (one inertia transform per body, then six multiply–adds per entry).
+/// Measured crossover on the module chains: about 30 joints.
+pub const CRBA_BODY_FRAME_MAX_DOF: usize = 32;
+
 /// Mass matrix M(q) (symmetric, both triangles). Writes `data.mass_matrix` (n×n row-major).
 pub fn crba<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d [f64], DynamicsError> {
     check(model, "q", q)?;
+    if model.nq() <= CRBA_BODY_FRAME_MAX_DOF && model.translation_placements {
+        crba_body_frames::<AxisTransform>(model, data, q);
+    } else {
+        crba_world(model, data, q);
+    }
+    Ok(&data.mass_matrix)
+}
+
+/// [`crba`] forced to run in body frames (any size). Writes `data.mass_matrix`.
+pub fn crba_body_frame<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    q: &[f64],
+) -> Result<&'d [f64], DynamicsError> {
+    check(model, "q", q)?;
+    if model.translation_placements {
+        crba_body_frames::<AxisTransform>(model, data, q);
+    } else {
+        crba_body_frames::<modex_lie::Se3>(model, data, q);
+    }
+    Ok(&data.mass_matrix)
+}
+
+/// [`crba`] forced to run in world coordinates (any size). Writes `data.mass_matrix`.
+pub fn crba_world_frame<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    q: &[f64],
+) -> Result<&'d [f64], DynamicsError> {
+    check(model, "q", q)?;
+    crba_world(model, data, q);
+    Ok(&data.mass_matrix)
+}
+
+fn crba_body_frames<X: JointFrame>(model: &Model, data: &mut Data, q: &[f64]) {
+    let n = model.nq();
+    for (i, j) in model.joints.iter().enumerate() {
+        X::build(&j.parent_from_joint, j.motion, q[i]).store(data, i);
+        data.composite[i] = data.body_inertia[i];
+    }
+    for i in (1..n).rev() {
+        let moved = inertia_in_parent(&X::load(data, i), &data.composite[i]);
+        data.composite[i - 1] = data.composite[i - 1].add(&moved);
+    }
+    for i in 0..n {
+        let mut f = data.composite[i].apply(&motion::twist(model.joints[i].motion, 1.0));
+        data.mass_matrix[i * n + i] = motion::project(model.joints[i].motion, &f);
+        for j in (0..i).rev() {
+            f = X::load(data, j + 1).act_wrench(&f);
+            let m = motion::project(model.joints[j].motion, &f);
+            data.mass_matrix[i * n + j] = m;
+            data.mass_matrix[j * n + i] = m;
+        }
+    }
+}
+
+fn crba_world(model: &Model, data: &mut Data, q: &[f64]) {
     world_pass(model, data, q);
     let n = model.nq();
     for i in (1..n).rev() {
@@ -38,7 +102,6 @@ pub fn crba<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d [f64
             data.mass_matrix[j * n + i] = m;
         }
     }
-    Ok(&data.mass_matrix)
 }
 
 /// Factors `data.mass_matrix` (from [`crba`]) as L Lᵀ into `data.mass_matrix_factor`.

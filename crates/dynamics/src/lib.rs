@@ -14,7 +14,7 @@ pub mod static_torque;
 
 pub use aba::aba;
 pub use coriolis::coriolis_matrix;
-pub use crba::{crba, mass_matrix_cholesky, solve_mass_matrix};
+pub use crba::{crba, crba_body_frame, crba_world_frame, mass_matrix_cholesky, solve_mass_matrix};
 pub use data::Data;
 pub use energy::{kinetic_energy, potential_energy};
 pub use error::DynamicsError;

@@ -211,6 +211,8 @@ pub(crate) trait JointFrame: Copy {
     fn se3(&self) -> Se3;
     /// R M Rᵀ.
     fn conjugate(&self, m: glam::DMat3) -> glam::DMat3;
+    /// R v.
+    fn rotate_vector(&self, v: DVec3) -> DVec3;
     /// The translation p.
     fn translation(&self) -> DVec3;
     /// Stores it in the data's buffer for joint i.
@@ -239,6 +241,10 @@ impl JointFrame for AxisTransform {
     #[inline(always)]
     fn conjugate(&self, m: glam::DMat3) -> glam::DMat3 {
         AxisTransform::conjugate(self, m)
+    }
+    #[inline(always)]
+    fn rotate_vector(&self, v: DVec3) -> DVec3 {
+        self.rotate(v)
     }
     #[inline(always)]
     fn translation(&self) -> DVec3 {
@@ -276,6 +282,10 @@ impl JointFrame for Se3 {
         self.rotation * m * self.rotation.transpose()
     }
     #[inline(always)]
+    fn rotate_vector(&self, v: DVec3) -> DVec3 {
+        self.rotation * v
+    }
+    #[inline(always)]
     fn translation(&self) -> DVec3 {
         self.translation
     }
@@ -286,5 +296,30 @@ impl JointFrame for Se3 {
     #[inline(always)]
     fn load(data: &crate::data::Data, i: usize) -> Self {
         data.parent_from_joint[i]
+    }
+}
+
+/// An origin-form inertia of the child frame expressed in the parent frame of X:
+/// h′ = R h + m p, Ī′ = R Ī Rᵀ − (p w′ᵀ + w′ pᵀ) + (2 h_r·p + m|p|²) I with w′ = h_r + (m/2) p.
+#[inline(always)]
+pub(crate) fn inertia_in_parent<X: JointFrame>(
+    x: &X,
+    i: &modex_lie::inertia::OriginInertia,
+) -> modex_lie::inertia::OriginInertia {
+    let p = x.translation();
+    let hr = x.rotate_vector(i.first_moment);
+    let m = i.mass;
+    let diag = 2.0 * hr.dot(p) + m * p.length_squared();
+    let w = hr + p * (0.5 * m);
+    let rot = x.conjugate(i.inertia);
+    let col = |c: DVec3, pc: f64, wc: f64, e: DVec3| c - p * wc - w * pc + e * diag;
+    modex_lie::inertia::OriginInertia {
+        mass: m,
+        first_moment: hr + p * m,
+        inertia: glam::DMat3::from_cols(
+            col(rot.x_axis, p.x, w.x, DVec3::X),
+            col(rot.y_axis, p.y, w.y, DVec3::Y),
+            col(rot.z_axis, p.z, w.z, DVec3::Z),
+        ),
     }
 }
