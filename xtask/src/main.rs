@@ -1,5 +1,6 @@
 //! The modex command line (`cargo xtask …`).
 
+mod bench;
 mod eval;
 mod figures;
 mod output;
@@ -54,6 +55,15 @@ enum Command {
         #[arg(long)]
         states: PathBuf,
     },
+    /// Run the criterion benches (summary in target/bench/); `--vs pinocchio` adds a same-run comparison.
+    Bench {
+        /// Also time Pinocchio (C++) the same way on the same robots and states.
+        #[arg(long, value_enum)]
+        vs: Option<bench::Versus>,
+        /// Shorter runs (criterion --quick; fewer, shorter repetitions).
+        #[arg(long)]
+        quick: bool,
+    },
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -103,6 +113,7 @@ fn run(cli: Cli) -> Result<(), String> {
                 }
             }
         }
+        Command::Bench { vs, quick } => bench::run(vs, quick),
         Command::Eval { robot, states } => {
             let model = robots::model(&robot)?;
             let file = states.display().to_string();
