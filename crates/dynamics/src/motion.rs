@@ -74,76 +74,67 @@ pub(crate) fn parent_from_joint(
 /// wrenches rotate two coordinates instead of multiplying 3×3 matrices.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct AxisTransform {
-    /// The joint axis: 0, 1, 2 for x, y, z.
-    k: usize,
-    /// Whether the joint rotates (else R = I).
-    revolute: bool,
+    kind: AxisKind,
     c: f64,
     s: f64,
     /// The translation of X.
     pub(crate) p: DVec3,
 }
 
-#[inline(always)]
-fn others(k: usize) -> (usize, usize) {
-    ((k + 1) % 3, (k + 2) % 3)
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum AxisKind {
+    RotX,
+    RotY,
+    RotZ,
+    Translation,
 }
 
 impl AxisTransform {
     #[inline(always)]
     pub(crate) fn new(placement: &Se3, m: JointMotion, q: f64) -> Self {
-        let k = match m.axis() {
-            modex_kinematics::Axis::X => 0,
-            modex_kinematics::Axis::Y => 1,
-            modex_kinematics::Axis::Z => 2,
-        };
         let t = placement.translation;
-        if m.kind() == modex_kinematics::JointKind::Revolute {
+        let rot = |kind| {
             let (s, c) = modex_lie::trig::sin_cos(q);
-            Self {
-                k,
-                revolute: true,
-                c,
-                s,
-                p: t,
-            }
-        } else {
-            let mut p = t;
-            p[k] += q;
-            Self {
-                k,
-                revolute: false,
-                c: 1.0,
-                s: 0.0,
-                p,
-            }
+            Self { kind, c, s, p: t }
+        };
+        let slide = |d: DVec3| Self {
+            kind: AxisKind::Translation,
+            c: 1.0,
+            s: 0.0,
+            p: t + d,
+        };
+        match m {
+            JointMotion::RevoluteX => rot(AxisKind::RotX),
+            JointMotion::RevoluteY => rot(AxisKind::RotY),
+            JointMotion::RevoluteZ => rot(AxisKind::RotZ),
+            JointMotion::PrismaticX => slide(DVec3::new(q, 0.0, 0.0)),
+            JointMotion::PrismaticY => slide(DVec3::new(0.0, q, 0.0)),
+            JointMotion::PrismaticZ => slide(DVec3::new(0.0, 0.0, q)),
         }
     }
 
     /// R v.
     #[inline(always)]
     pub(crate) fn rotate(&self, v: DVec3) -> DVec3 {
-        if !self.revolute {
-            return v;
+        let (c, s) = (self.c, self.s);
+        match self.kind {
+            AxisKind::RotX => DVec3::new(v.x, c * v.y - s * v.z, s * v.y + c * v.z),
+            AxisKind::RotY => DVec3::new(c * v.x + s * v.z, v.y, c * v.z - s * v.x),
+            AxisKind::RotZ => DVec3::new(c * v.x - s * v.y, s * v.x + c * v.y, v.z),
+            AxisKind::Translation => v,
         }
-        let (i, j) = others(self.k);
-        let mut out = v;
-        out[i] = self.c * v[i] - self.s * v[j];
-        out[j] = self.s * v[i] + self.c * v[j];
-        out
     }
 
     /// Rᵀ v.
     #[inline(always)]
     pub(crate) fn rotate_back(&self, v: DVec3) -> DVec3 {
-        if !self.revolute {
-            return v;
+        let (c, s) = (self.c, self.s);
+        match self.kind {
+            AxisKind::RotX => DVec3::new(v.x, c * v.y + s * v.z, c * v.z - s * v.y),
+            AxisKind::RotY => DVec3::new(c * v.x - s * v.z, v.y, s * v.x + c * v.z),
+            AxisKind::RotZ => DVec3::new(c * v.x + s * v.y, c * v.y - s * v.x, v.z),
+            AxisKind::Translation => v,
         }
-        let (i, j) = others(self.k);
-        let mut out = v;
-        out[i] = self.c * v[i] + self.s * v[j];
-        out[j] = self.c * v[j] - self.s * v[i];
-        out
     }
 
     /// Ad_{X⁻¹} ξ = (Rᵀ(v − p × ω), Rᵀ ω).
@@ -162,28 +153,24 @@ impl AxisTransform {
         Wrench::new(ff, self.rotate(f.t) + self.p.cross(ff))
     }
 
-    /// R M Rᵀ for a 3×3 matrix.
+    /// R M Rᵀ for a 3×3 matrix: rotate the columns, then the rows.
     #[inline(always)]
     pub(crate) fn conjugate(&self, m: glam::DMat3) -> glam::DMat3 {
-        if !self.revolute {
+        if self.kind == AxisKind::Translation {
             return m;
         }
-        let (i, j) = others(self.k);
-        let (c, s) = (self.c, self.s);
-        let mut a = m.to_cols_array_2d(); // a[col][row]
-        // rows: (R M)_i = c M_i − s M_j, (R M)_j = s M_i + c M_j
-        for col in a.iter_mut() {
-            let (mi, mj) = (col[i], col[j]);
-            col[i] = c * mi - s * mj;
-            col[j] = s * mi + c * mj;
-        }
-        // columns: (X Rᵀ)_i = c X_i − s X_j, (X Rᵀ)_j = s X_i + c X_j
-        let (xi, xj) = (a[i], a[j]);
-        for r in 0..3 {
-            a[i][r] = c * xi[r] - s * xj[r];
-            a[j][r] = s * xi[r] + c * xj[r];
-        }
-        glam::DMat3::from_cols_array_2d(&a)
+        let x = glam::DMat3::from_cols(
+            self.rotate(m.x_axis),
+            self.rotate(m.y_axis),
+            self.rotate(m.z_axis),
+        )
+        .transpose();
+        glam::DMat3::from_cols(
+            self.rotate(x.x_axis),
+            self.rotate(x.y_axis),
+            self.rotate(x.z_axis),
+        )
+        .transpose()
     }
 
     /// As an `Se3`.
