@@ -886,12 +886,45 @@ fn compare_with_pinocchio(root: &Path, out: &Path, quick: bool) -> Result<(), St
         }
     }
     let flags = compiled.as_ref().map(|(_, f)| f.clone());
+    scaling_plot(&rows, &out.join("time_vs_dof.svg"))?;
     let (md, js) = comparison_tables(&rows, &agreement, &meta, flags.as_deref(), timing, quick);
     output::write_atomic(&out.join("vs_pinocchio.md"), md.as_bytes())?;
     output::write_json(&out.join("vs_pinocchio.json"), &js)?;
     println!("\n{md}");
     println!("wrote {}", out.join("vs_pinocchio.{md,json}").display());
     Ok(())
+}
+
+/// Time per call against the number of joints (log–log) for RNEA, ABA and CRBA, both
+/// libraries: RNEA and ABA are O(n), CRBA O(n²).
+fn scaling_plot(rows: &[Row], path: &Path) -> Result<(), String> {
+    let mut series = Vec::new();
+    for algorithm in ["rnea", "aba", "crba"] {
+        let pick = |f: &dyn Fn(&Row) -> Option<f64>| -> Vec<(f64, f64)> {
+            rows.iter()
+                .filter(|r| r.algorithm == algorithm)
+                .filter_map(|r| f(r).map(|ns| ((r.dof as f64).log10(), ns.log10())))
+                .collect()
+        };
+        series.push(crate::figures::Series {
+            label: format!("modex {algorithm}"),
+            points: pick(&|r| Some(r.modex_ns)),
+        });
+        let pin = pick(&|r| r.pinocchio_ns);
+        if !pin.is_empty() {
+            series.push(crate::figures::Series {
+                label: format!("Pinocchio {algorithm}"),
+                points: pin,
+            });
+        }
+    }
+    crate::figures::line_plot(
+        path,
+        "Time per call vs degrees of freedom (log10-log10)",
+        "log10(DOF)",
+        "log10(time / ns)",
+        &series,
+    )
 }
 
 fn comparison_tables(

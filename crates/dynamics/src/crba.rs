@@ -22,11 +22,11 @@ pub(crate) fn world_pass(model: &Model, data: &mut Data, q: &[f64]) {
     }
 }
 
-/// Up to this many joints CRBA runs in body frames (composite inertias moved down the chain,
+/// Up to this many joints [`crba`] runs in body frames (composite inertias moved down the chain,
 /// then each column carried up by joint transforms: i transforms for column i); beyond it, in
 /// world coordinates (one inertia transform per body, then six multiply–adds per entry).
-/// Measured crossover on the module chains: about 30 joints.
-pub const CRBA_BODY_FRAME_MAX_DOF: usize = 32;
+/// Measured crossover on the module chains (callgrind instruction counts): about 19 joints.
+pub const CRBA_BODY_FRAME_MAX_DOF: usize = 18;
 
 /// Mass matrix M(q) (symmetric, both triangles). Writes `data.mass_matrix` (n×n row-major).
 pub fn crba<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d [f64], DynamicsError> {
