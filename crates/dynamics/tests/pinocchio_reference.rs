@@ -8,8 +8,7 @@
 use modex_dynamics::{
     Data, aba, coriolis_matrix, crba, generalized_gravity, nonlinear_effects, rnea,
 };
-use modex_kinematics::module::defaults;
-use modex_kinematics::{Model, load_robot_file};
+use modex_kinematics::Model;
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -82,15 +81,8 @@ fn fixtures() -> PathBuf {
 
 /// Our model of a reference robot: a fixture robot file or `hyper-N`.
 fn model(robot: &str) -> Model {
-    let description = match robot.strip_prefix("hyper-") {
-        Some(n) => defaults::hyper_chain(n.parse().expect("hyper-N with a whole number N")),
-        None => {
-            let path = fixtures().join(format!("robots/{robot}.toml"));
-            load_robot_file(&path)
-                .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-                .description
-        }
-    };
+    let description = modex_kinematics::named_robot(robot, &fixtures().join("robots"))
+        .unwrap_or_else(|e| panic!("{robot}: {e}"));
     Model::from_description(&description).unwrap_or_else(|e| panic!("{robot}: {e}"))
 }
 

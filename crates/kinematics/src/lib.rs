@@ -18,7 +18,7 @@ pub use fk::{forward_kinematics, tool_pose, tool_positions};
 pub use jacobian::{jacobian_body, jacobian_point, jacobian_space, jacobian_tip};
 pub use model::{Data, Joint, JointLimits, JointMotion, LinkCapsule, Model};
 pub use module::{Axis, JointKind, Module, RobotDescription};
-pub use robot_file::{LoadedRobot, load_robot_file, parse_robot_str, to_robot_toml};
+pub use robot_file::{LoadedRobot, load_robot_file, named_robot, parse_robot_str, to_robot_toml};
 pub use scene::{LinkDistance, Obstacle, ObstacleShape, Scene};
 
 /// The dissertation's 7-DOF robot (SPEC §1.4 defaults), built.

@@ -488,6 +488,23 @@ pub fn load_robot_file(path: &Path) -> Result<LoadedRobot, KinematicsError> {
     Ok(parse_robot_str(&text, &name)?)
 }
 
+/// A robot by name: `hyper-N` (N Extendable3 modules and the end effector, built in code) or
+/// the robot file `<robots_dir>/<name>.toml`.
+pub fn named_robot(name: &str, robots_dir: &Path) -> Result<RobotDescription, KinematicsError> {
+    if let Some(n) = name.strip_prefix("hyper-") {
+        return match n.parse::<usize>() {
+            Ok(n) if (1..=10_000).contains(&n) => Ok(crate::module::defaults::hyper_chain(n)),
+            _ => Err(KinematicsError::InvalidDescription {
+                key: "robot".into(),
+                value: format!("{name:?}"),
+                problem: "hyper-N needs a whole number of modules N in [1, 10000], e.g. hyper-10"
+                    .into(),
+            }),
+        };
+    }
+    Ok(load_robot_file(&robots_dir.join(format!("{name}.toml")))?.description)
+}
+
 fn write_joint(out: &mut String, name: &str, b: &JointBody) {
     let _ = write!(
         out,

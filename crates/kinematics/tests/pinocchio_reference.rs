@@ -4,8 +4,7 @@
 //! in-limit states with Pinocchio's tool pose, joint placements `oMi` and WORLD-frame tool
 //! Jacobian; ours must agree to 1e-12 (absolute) in every entry.
 
-use modex_kinematics::module::defaults;
-use modex_kinematics::{Model, forward_kinematics, jacobian_space, load_robot_file};
+use modex_kinematics::{Model, forward_kinematics, jacobian_space};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -54,15 +53,8 @@ fn fixtures() -> PathBuf {
 
 /// Our model of a reference robot: a fixture robot file or `hyper-N`.
 fn model(robot: &str) -> Model {
-    let description = match robot.strip_prefix("hyper-") {
-        Some(n) => defaults::hyper_chain(n.parse().expect("hyper-N with a whole number N")),
-        None => {
-            let path = fixtures().join(format!("robots/{robot}.toml"));
-            load_robot_file(&path)
-                .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-                .description
-        }
-    };
+    let description = modex_kinematics::named_robot(robot, &fixtures().join("robots"))
+        .unwrap_or_else(|e| panic!("{robot}: {e}"));
     Model::from_description(&description).unwrap_or_else(|e| panic!("{robot}: {e}"))
 }
 
