@@ -11,28 +11,69 @@ use crate::crba::world_pass;
 use crate::data::Data;
 use crate::error::DynamicsError;
 use crate::rnea::check;
+use glam::{DMat3, DVec3};
 use modex_kinematics::Model;
-use modex_lie::{Mat6, Twist, Wrench, hat};
+use modex_lie::inertia::OriginInertia;
+use modex_lie::{Twist, Wrench, hat};
 
-/// The matrix of v ↦ v ×* f (the "bar-cross-star" of a wrench f), (v, ω) order.
-fn bar_cross_star(f: &Wrench) -> Mat6 {
-    let fl = -hat(f.f);
-    Mat6::from_blocks(glam::DMat3::ZERO, fl, fl, -hat(f.t))
+/// B(V) = ½[(V×*) I − I (V×) + (I V)×̄*] in (v, ω) blocks. Its top-left block is zero and its
+/// off-diagonal blocks are skew, B = [[0, â], [b̂, D]]; with h = m c, f = I V:
+/// a = ½(h × ω − m v − f_lin), b = ½(m v − h × ω − f_lin),
+/// D = ½(2(h·v) I − h vᵀ − v hᵀ + ω̂Ī − Īω̂ − f̂_ang).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct CoriolisBlocks {
+    a: DVec3,
+    b: DVec3,
+    d: DMat3,
 }
 
-fn mat_apply(m: &Mat6, x: &Twist) -> Wrench {
-    Wrench::from_vec6(&(*m * x.to_vec6()))
-}
-
-fn mat_transpose_apply(m: &Mat6, x: &Twist) -> Wrench {
-    let mut out = [0.0; 6];
-    let v = x.to_vec6();
-    for r in 0..6 {
-        for c in 0..6 {
-            out[c] += m.0[r][c] * v[r];
+impl CoriolisBlocks {
+    #[inline(always)]
+    fn new(i: &OriginInertia, v: &Twist) -> Self {
+        let f = i.apply(v);
+        let h = i.first_moment;
+        let hw = h.cross(v.w);
+        let mv = v.v * i.mass;
+        let p = DMat3::from_cols(
+            v.w.cross(i.inertia.x_axis),
+            v.w.cross(i.inertia.y_axis),
+            v.w.cross(i.inertia.z_axis),
+        );
+        let outer = |x: DVec3, y: DVec3| DMat3::from_cols(x * y.x, x * y.y, x * y.z);
+        let d = DMat3::IDENTITY * (2.0 * h.dot(v.v)) - outer(h, v.v) - outer(v.v, h)
+            + p
+            + p.transpose()
+            - hat(f.t);
+        Self {
+            a: (hw - mv - f.f) * 0.5,
+            b: (mv - hw - f.f) * 0.5,
+            d: d * 0.5,
         }
     }
-    Wrench::from_vec6(&modex_lie::Vec6(out))
+
+    #[inline(always)]
+    fn add(&self, o: &Self) -> Self {
+        Self {
+            a: self.a + o.a,
+            b: self.b + o.b,
+            d: self.d + o.d,
+        }
+    }
+
+    /// B s.
+    #[inline(always)]
+    fn apply(&self, s: &Twist) -> Wrench {
+        Wrench::new(self.a.cross(s.w), self.b.cross(s.v) + self.d * s.w)
+    }
+
+    /// Bᵀ s.
+    #[inline(always)]
+    fn transpose_apply(&self, s: &Twist) -> Wrench {
+        Wrench::new(
+            -self.b.cross(s.w),
+            self.d.transpose() * s.w - self.a.cross(s.v),
+        )
+    }
 }
 
 /// Coriolis matrix C(q, q̇), n×n row-major. Writes `data.coriolis`.
@@ -52,33 +93,27 @@ pub fn coriolis_matrix<'d>(
         let s = data.screw_world[i];
         v += s * qd[i];
         data.world_scratch[i] = (v, v.ad(&s));
-        let inertia = data.composite[i].matrix();
-        let ad = Mat6::ad_matrix(&v);
-        let iv = data.composite[i].apply(&v);
-        // (V×*) = −ad_Vᵀ
-        data.composite6[i] =
-            (ad.transpose() * inertia * -1.0 - inertia * ad + bar_cross_star(&iv)) * 0.5;
+        data.coriolis_blocks[i] = CoriolisBlocks::new(&data.composite[i], &v);
     }
     // Composites beyond each joint: I^c_i (origin form, in data.composite) and B^c_i.
     for i in (1..n).rev() {
-        let (c, b) = (data.composite[i], data.composite6[i]);
+        let (c, b) = (data.composite[i], data.coriolis_blocks[i]);
         data.composite[i - 1] = data.composite[i - 1].add(&c);
-        data.composite6[i - 1] = data.composite6[i - 1] + b;
+        data.coriolis_blocks[i - 1] = data.coriolis_blocks[i - 1].add(&b);
     }
     for k in 0..n {
         let (s_k, sdot_k) = (data.screw_world[k], data.world_scratch[k].1);
         // w_k = I^c_k ṡ_k + B^c_k s_k serves the entries C_jk with j ≤ k.
-        let w = data.composite[k].apply(&sdot_k) + mat_apply(&data.composite6[k], &s_k);
+        let w = data.composite[k].apply(&sdot_k) + data.coriolis_blocks[k].apply(&s_k);
         for j in 0..=k {
             data.coriolis[j * n + k] = w.dot(&data.screw_world[j]);
         }
-        // For j > k: C_jk = (I^c_j s_j)·ṡ_k + (B^c_jᵀ s_j)·s_k.
-        let _ = sdot_k;
     }
+    // For j > k: C_jk = (I^c_j s_j)·ṡ_k + (B^c_jᵀ s_j)·s_k.
     for j in 0..n {
         let s_j = data.screw_world[j];
         let a = data.composite[j].apply(&s_j);
-        let b = mat_transpose_apply(&data.composite6[j], &s_j);
+        let b = data.coriolis_blocks[j].transpose_apply(&s_j);
         for k in 0..j {
             data.coriolis[j * n + k] =
                 a.dot(&data.world_scratch[k].1) + b.dot(&data.screw_world[k]);

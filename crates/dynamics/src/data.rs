@@ -111,8 +111,8 @@ pub struct Data {
     pub(crate) screw_world: Vec<Twist>,
     /// World-frame twists, their screw derivatives and B(V) matrices (scratch of `coriolis_matrix`).
     pub(crate) world_scratch: Vec<(Twist, Twist)>,
-    /// Composite 6×6 matrices (scratch of `coriolis_matrix`).
-    pub(crate) composite6: Vec<modex_lie::Mat6>,
+    /// Per-body and composite B(V) blocks (scratch of `coriolis_matrix`).
+    pub(crate) coriolis_blocks: Vec<crate::coriolis::CoriolisBlocks>,
 }
 
 impl Data {
@@ -148,7 +148,7 @@ impl Data {
             d_u: vec![(0.0, 0.0); n],
             screw_world: vec![Twist::ZERO; n],
             world_scratch: vec![(Twist::ZERO, Twist::ZERO); n],
-            composite6: vec![modex_lie::Mat6::ZERO; n],
+            coriolis_blocks: vec![crate::coriolis::CoriolisBlocks::default(); n],
         }
     }
 }
