@@ -1,0 +1,461 @@
+//! Monte-Carlo reachable workspace (SPEC §2.15; dissertation Figs. 18–20): seeded uniform
+//! sampling of the joint ranges, voxel volumes with the N/2N and h/h/2 convergence rule,
+//! 2-D occupancy projections and the axisymmetry IoU.
+//!
+//! Determinism (DESIGN §9): samples are split into chunks of [`CHUNK`]; chunk `c` draws from
+//! `ChaCha8Rng::seed_from_u64(seed)` with `set_stream(c)`, its unit fractions in sample order
+//! then joint order. The positions depend on `(seed, samples)` only, never on the thread
+//! count, and a longer run extends a shorter one: the first N of 2N samples are the N samples.
+
+use crate::error::KinematicsError;
+use crate::fk::tool_positions;
+use crate::model::Model;
+use glam::DVec3;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// Samples per random stream: chunk `c` of a run draws from stream `c` (the determinism unit).
+pub const CHUNK: usize = 65_536;
+
+/// Rows generated and evaluated together inside a chunk, so the joint vectors stay in cache
+/// and no buffer of all configurations is ever built (10⁷ × 7 joints would be 560 MB).
+const BLOCK: usize = 4096;
+
+/// Rows of the repeated joint-range pattern used to map unit draws onto the limits.
+const PATTERN_ROWS: usize = 8;
+
+/// Largest dense bitmap (bits) before counting falls back to sorting keys: 32 MB.
+const DENSE_LIMIT: u64 = 1 << 28;
+
+/// Relative change below which a volume estimate counts as converged (SPEC §2.15).
+pub const CONVERGENCE_TOLERANCE: f64 = 0.05;
+
+/// Tool positions of `samples` configurations drawn uniformly within the joint limits
+/// (continuous joints over [−π, π)), reproducible from `seed` (see the module docs).
+pub fn sample_tool_positions(
+    model: &Model,
+    samples: usize,
+    seed: u64,
+) -> Result<Vec<DVec3>, KinematicsError> {
+    let n = model.nq();
+    // q = offset + span·u, the same arithmetic as `Model::configuration_from_unit`, so a
+    // sample equals the FK of that function's output bit for bit, without a Vec per sample.
+    let maps: Vec<(f64, f64)> = model
+        .joints
+        .iter()
+        .map(|j| {
+            if j.limits.is_continuous() {
+                (-std::f64::consts::PI, 2.0 * std::f64::consts::PI)
+            } else {
+                (j.limits.lower, j.limits.upper - j.limits.lower)
+            }
+        })
+        .collect();
+    // The maps repeated over PATTERN_ROWS rows: one flat loop over equal-length slices
+    // vectorises, where a per-row loop of n joints does not.
+    // max(1): a joint-less model still needs a non-zero chunk length below.
+    let period = PATTERN_ROWS * n.max(1);
+    let offsets: Vec<f64> = maps.iter().map(|m| m.0).cycle().take(period).collect();
+    let spans: Vec<f64> = maps.iter().map(|m| m.1).cycle().take(period).collect();
+    let mut out = vec![DVec3::ZERO; samples];
+    out.par_chunks_mut(CHUNK)
+        .enumerate()
+        .try_for_each(|(c, chunk)| {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            rng.set_stream(c as u64);
+            let mut words = vec![0u64; BLOCK * n];
+            let mut qs = vec![0.0; BLOCK * n];
+            for block in chunk.chunks_mut(BLOCK) {
+                let (words, qs) = (&mut words[..block.len() * n], &mut qs[..block.len() * n]);
+                // A bulk fill yields the same words as successive `next_u64` calls (the
+                // stream is consumed in whole u64s from its start) at twice the speed.
+                rng.fill(words);
+                for (qs, words) in qs.chunks_mut(period).zip(words.chunks(period)) {
+                    for (((q, &w), &offset), &span) in
+                        qs.iter_mut().zip(words).zip(&offsets).zip(&spans)
+                    {
+                        *q = offset + span * unit_f64(w);
+                    }
+                }
+                tool_positions(model, qs, block)?;
+            }
+            Ok::<(), KinematicsError>(())
+        })?;
+    Ok(out)
+}
+
+/// `rng.random::<f64>()` of the word `w`, bit for bit: the top 53 bits scaled into [0, 1).
+#[inline(always)]
+fn unit_f64(w: u64) -> f64 {
+    const SCALE: f64 = 1.0 / (1u64 << 53) as f64;
+    // Through i64 (exact: 53 bits): one conversion instruction, where u64 → f64 is a sequence.
+    SCALE * ((w >> 11) as i64) as f64
+}
+
+/// Reachable volume estimate: occupied cubic voxels of edge `voxel` × voxel³. Voxel indices are
+/// ⌊p / voxel⌋ per axis. Points must be finite (FK output is); a voxel size that is not
+/// positive and finite is an error.
+pub fn voxel_volume(points: &[DVec3], voxel: f64) -> Result<f64, KinematicsError> {
+    if !(voxel > 0.0) || !voxel.is_finite() {
+        return Err(KinematicsError::InvalidDescription {
+            key: "voxel".into(),
+            value: format!("{voxel:?}"),
+            problem: "the voxel size must be positive and finite (m)".into(),
+        });
+    }
+    let key = |p: &DVec3| {
+        [
+            floor_i64(p.x / voxel),
+            floor_i64(p.y / voxel),
+            floor_i64(p.z / voxel),
+        ]
+    };
+    Ok(count_occupied(points, key) as f64 * voxel.powi(3))
+}
+
+/// The SPEC §2.15 convergence check of a Monte-Carlo volume: the estimate at (N, h) against
+/// (2N, h) and (N, h/2).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct VolumeEstimate {
+    /// N, the number of samples of the main estimate.
+    pub samples: usize,
+    /// h, the voxel edge of the main estimate (m).
+    pub voxel: f64,
+    /// Volume at (N, h) (m³).
+    pub volume: f64,
+    /// Volume at (2N, h) (m³).
+    pub volume_double_samples: f64,
+    /// Volume at (N, h/2) (m³).
+    pub volume_half_voxel: f64,
+    /// Both relative changes are below [`CONVERGENCE_TOLERANCE`].
+    pub converged: bool,
+    /// |V(2N, h) − V(N, h)| / V(N, h).
+    pub relative_change_samples: f64,
+    /// |V(N, h/2) − V(N, h)| / V(N, h).
+    pub relative_change_voxel: f64,
+}
+
+/// Monte-Carlo volume at (N = `samples`, h = `voxel`) with the SPEC §2.15 convergence rule:
+/// converged when doubling N and halving h each change it by less than 5 %.
+pub fn volume_with_convergence(
+    model: &Model,
+    samples: usize,
+    voxel: f64,
+    seed: u64,
+) -> Result<VolumeEstimate, KinematicsError> {
+    if samples == 0 {
+        return Err(KinematicsError::InvalidDescription {
+            key: "samples".into(),
+            value: "0".into(),
+            problem: "a volume estimate needs at least one sample".into(),
+        });
+    }
+    if !(voxel > 0.0) || !voxel.is_finite() {
+        return Err(KinematicsError::InvalidDescription {
+            key: "voxel".into(),
+            value: format!("{voxel:?}"),
+            problem: "the voxel edge must be positive and finite (m)".into(),
+        });
+    }
+    let double = samples
+        .checked_mul(2)
+        .ok_or_else(|| KinematicsError::InvalidDescription {
+            key: "samples".into(),
+            value: samples.to_string(),
+            problem: "2 × samples overflows usize".into(),
+        })?;
+    // One 2N run serves all three estimates: its first N positions are the N-sample run.
+    let points = sample_tool_positions(model, double, seed)?;
+    let first = &points[..samples];
+    let volume = voxel_volume(first, voxel)?;
+    let volume_double_samples = voxel_volume(&points, voxel)?;
+    let volume_half_voxel = voxel_volume(first, 0.5 * voxel)?;
+    let relative_change_samples = (volume_double_samples - volume).abs() / volume;
+    let relative_change_voxel = (volume_half_voxel - volume).abs() / volume;
+    Ok(VolumeEstimate {
+        samples,
+        voxel,
+        volume,
+        volume_double_samples,
+        volume_half_voxel,
+        converged: relative_change_samples < CONVERGENCE_TOLERANCE
+            && relative_change_voxel < CONVERGENCE_TOLERANCE,
+        relative_change_samples,
+        relative_change_voxel,
+    })
+}
+
+/// A coordinate plane for projections.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Plane {
+    /// Horizontal: image columns along x, rows along y.
+    Xy,
+    /// Vertical: columns along x, rows along z.
+    Xz,
+    /// Vertical: columns along y, rows along z.
+    Yz,
+}
+
+impl Plane {
+    /// The coordinate indices (0 = x, 1 = y, 2 = z) of the image's columns and rows.
+    #[must_use]
+    pub fn axes(self) -> [usize; 2] {
+        match self {
+            Plane::Xy => [0, 1],
+            Plane::Xz => [0, 2],
+            Plane::Yz => [1, 2],
+        }
+    }
+}
+
+/// A 2-D occupancy image of projected points: pixel (col, row) covers
+/// [(origin + (col, row)) · pixel, (origin + (col, row) + 1) · pixel) on the plane's axes.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Occupancy {
+    /// The projection plane.
+    pub plane: Plane,
+    /// Pixel edge (m).
+    pub pixel: f64,
+    /// Integer pixel index of column 0, row 0 (⌊coordinate / pixel⌋ per axis).
+    pub origin: [i64; 2],
+    /// Columns (along the plane's first axis).
+    pub width: usize,
+    /// Rows (along the plane's second axis).
+    pub height: usize,
+    /// Row-major occupancy, `cells[row * width + col]`.
+    pub cells: Vec<bool>,
+}
+
+impl Occupancy {
+    /// Projected area: occupied pixels × pixel² (m²).
+    #[must_use]
+    pub fn area(&self) -> f64 {
+        self.cells.iter().filter(|&&c| c).count() as f64 * self.pixel * self.pixel
+    }
+}
+
+fn check_pixel(pixel: f64) -> Result<(), KinematicsError> {
+    if pixel > 0.0 && pixel.is_finite() {
+        Ok(())
+    } else {
+        Err(KinematicsError::InvalidDescription {
+            key: "pixel".into(),
+            value: format!("{pixel:?}"),
+            problem: "the pixel size must be positive and finite (m)".into(),
+        })
+    }
+}
+
+/// The occupancy image of `points` projected on `plane`, spanning their bounding box (empty,
+/// 0 × 0, without points). Errors on a pixel size that is not positive and finite, or an image
+/// too large for memory (non-finite points).
+pub fn projection(
+    points: &[DVec3],
+    plane: Plane,
+    pixel: f64,
+) -> Result<Occupancy, KinematicsError> {
+    check_pixel(pixel)?;
+    let [a, b] = plane.axes();
+    let key = |p: &DVec3| [floor_i64(p[a] / pixel), floor_i64(p[b] / pixel)];
+    let Some(bx) = IndexBox::around(points, key) else {
+        return Ok(Occupancy {
+            plane,
+            pixel,
+            origin: [0, 0],
+            width: 0,
+            height: 0,
+            cells: Vec::new(),
+        });
+    };
+    let count = bx.cells().and_then(|c| usize::try_from(c).ok());
+    if count.is_none_or(|c| c > isize::MAX as usize / 8) {
+        return Err(KinematicsError::InvalidDescription {
+            key: "points".into(),
+            value: format!("{} x {} pixels", bx.span[0], bx.span[1]),
+            problem: "the projection does not fit in memory (non-finite points?)".into(),
+        });
+    }
+    let (width, height) = (bx.span[0] as usize, bx.span[1] as usize);
+    let bits = bx.dense_bits(points, key);
+    let cells = (0..width * height)
+        .map(|i| (bits[i / 64] >> (i % 64)) & 1 == 1)
+        .collect();
+    Ok(Occupancy {
+        plane,
+        pixel,
+        origin: bx.min,
+        width,
+        height,
+        cells,
+    })
+}
+
+/// Axisymmetry metric (SPEC §2.15): IoU |A ∩ B| / |A ∪ B| of the x–y occupancy A of `points`
+/// and the x–y occupancy B of the points rotated about the world z axis by `angle` (rad), on
+/// the common grid of `pixel`-sized cells. 1 for an empty set. Points must be finite; errors
+/// on a pixel size that is not positive and finite.
+pub fn rotated_iou(points: &[DVec3], pixel: f64, angle: f64) -> Result<f64, KinematicsError> {
+    check_pixel(pixel)?;
+    let (s, c) = angle.sin_cos();
+    let key = |p: &DVec3| [floor_i64(p.x / pixel), floor_i64(p.y / pixel)];
+    let rotated_key = |p: &DVec3| key(&DVec3::new(c * p.x - s * p.y, s * p.x + c * p.y, p.z));
+    let (Some(ba), Some(bb)) = (
+        IndexBox::around(points, key),
+        IndexBox::around(points, rotated_key),
+    ) else {
+        return Ok(1.0);
+    };
+    let bx = ba.union(&bb);
+    let (inter, union) = match bx.cells() {
+        Some(cells) if cells <= DENSE_LIMIT => {
+            let a = bx.dense_bits(points, key);
+            let b = bx.dense_bits(points, rotated_key);
+            a.iter().zip(&b).fold((0u64, 0u64), |(i, u), (x, y)| {
+                (
+                    i + (x & y).count_ones() as u64,
+                    u + (x | y).count_ones() as u64,
+                )
+            })
+        }
+        _ => {
+            let a = sorted_keys(points, key);
+            let b = sorted_keys(points, rotated_key);
+            let inter = count_common(&a, &b) as u64;
+            (inter, (a.len() + b.len()) as u64 - inter)
+        }
+    };
+    Ok(inter as f64 / union as f64)
+}
+
+/// `x.floor() as i64` (saturating, NaN → 0) without `floor`, a libm call on baseline x86-64
+/// that dominated voxel counting: truncate, then step down when that rounded up.
+#[inline(always)]
+fn floor_i64(x: f64) -> i64 {
+    let t = x as i64;
+    t.saturating_sub(i64::from(t as f64 > x))
+}
+
+/// A box of integer cell indices: `min` and the number of cells `span` per axis.
+struct IndexBox<const D: usize> {
+    min: [i64; D],
+    span: [u64; D],
+}
+
+impl<const D: usize> IndexBox<D> {
+    /// The smallest box holding every key; `None` without points.
+    fn around<F>(points: &[DVec3], key: F) -> Option<Self>
+    where
+        F: Fn(&DVec3) -> [i64; D] + Sync + Send,
+    {
+        let (min, max) = points
+            .par_iter()
+            .with_min_len(BLOCK)
+            .map(|p| {
+                let k = key(p);
+                (k, k)
+            })
+            .reduce_with(|(a0, a1), (b0, b1)| {
+                (
+                    std::array::from_fn(|i| a0[i].min(b0[i])),
+                    std::array::from_fn(|i| a1[i].max(b1[i])),
+                )
+            })?;
+        // i128: a pathological (saturated) index range does not overflow.
+        let span = std::array::from_fn(|i| {
+            u64::try_from(max[i] as i128 - min[i] as i128 + 1).unwrap_or(u64::MAX)
+        });
+        Some(Self { min, span })
+    }
+
+    fn union(&self, other: &Self) -> Self {
+        let min = std::array::from_fn(|i| self.min[i].min(other.min[i]));
+        let span = std::array::from_fn(|i| {
+            let max = (self.min[i] as i128 + self.span[i] as i128)
+                .max(other.min[i] as i128 + other.span[i] as i128);
+            u64::try_from(max - min[i] as i128).unwrap_or(u64::MAX)
+        });
+        Self { min, span }
+    }
+
+    /// Number of cells, `None` if it overflows u64.
+    fn cells(&self) -> Option<u64> {
+        self.span
+            .iter()
+            .try_fold(1u64, |acc, &s| acc.checked_mul(s))
+    }
+
+    /// Row-major linear index of a key inside the box (first axis fastest).
+    fn linear(&self, k: [i64; D]) -> u64 {
+        (0..D).rev().fold(0u64, |acc, i| {
+            acc * self.span[i] + (k[i] as i128 - self.min[i] as i128) as u64
+        })
+    }
+
+    /// Occupancy bitmap of the box; call only when `cells()` ≤ [`DENSE_LIMIT`].
+    fn dense_bits<F>(&self, points: &[DVec3], key: F) -> Vec<u64>
+    where
+        F: Fn(&DVec3) -> [i64; D] + Sync + Send,
+    {
+        let cells = self.cells().unwrap_or(0) as usize;
+        let words: Vec<AtomicU64> = (0..cells.div_ceil(64)).map(|_| AtomicU64::new(0)).collect();
+        points.par_iter().with_min_len(BLOCK).for_each(|p| {
+            let i = self.linear(key(p)) as usize;
+            let (word, bit) = (&words[i / 64], 1u64 << (i % 64));
+            // Dense samples mostly hit marked cells: a plain load avoids the locked write.
+            if word.load(Ordering::Relaxed) & bit == 0 {
+                word.fetch_or(bit, Ordering::Relaxed);
+            }
+        });
+        words.into_iter().map(AtomicU64::into_inner).collect()
+    }
+}
+
+/// Number of distinct keys: a bitmap over their bounding box when it is small enough,
+/// otherwise a parallel sort and dedup.
+fn count_occupied<const D: usize, F>(points: &[DVec3], key: F) -> usize
+where
+    F: Fn(&DVec3) -> [i64; D] + Sync + Send,
+{
+    let Some(bx) = IndexBox::around(points, &key) else {
+        return 0;
+    };
+    match bx.cells() {
+        Some(cells) if cells <= DENSE_LIMIT => bx
+            .dense_bits(points, &key)
+            .iter()
+            .map(|w| w.count_ones() as usize)
+            .sum(),
+        _ => sorted_keys(points, key).len(),
+    }
+}
+
+/// The distinct keys of the points, sorted.
+fn sorted_keys<const D: usize, F>(points: &[DVec3], key: F) -> Vec<[i64; D]>
+where
+    F: Fn(&DVec3) -> [i64; D] + Sync + Send,
+{
+    let mut keys: Vec<[i64; D]> = points.par_iter().map(key).collect();
+    keys.par_sort_unstable();
+    keys.dedup();
+    keys
+}
+
+/// Size of the intersection of two sorted, deduplicated key lists.
+fn count_common<T: Ord>(a: &[T], b: &[T]) -> usize {
+    let (mut i, mut j, mut common) = (0, 0, 0);
+    while i < a.len() && j < b.len() {
+        match a[i].cmp(&b[j]) {
+            std::cmp::Ordering::Less => i += 1,
+            std::cmp::Ordering::Greater => j += 1,
+            std::cmp::Ordering::Equal => {
+                common += 1;
+                i += 1;
+                j += 1;
+            }
+        }
+    }
+    common
+}
