@@ -1,6 +1,5 @@
 //! Robots by name: the embedded fixtures, `hyper-N` chains, or a path to a robot file.
 
-use modex_kinematics::module::defaults;
 use modex_kinematics::{LoadedRobot, Model, RobotDescription, parse_robot_str};
 
 /// The fixture robots embedded in the binary, so `cargo xtask reproduce` needs no files.
@@ -29,14 +28,9 @@ pub fn resolve(arg: &str) -> Result<RobotDescription, String> {
     if let Some((name, text)) = EMBEDDED.iter().find(|(n, _)| *n == arg) {
         return parse(text, &format!("<embedded {name}>"));
     }
-    if let Some(n) = arg.strip_prefix("hyper-") {
-        let n: usize = n.parse().map_err(|_| {
-            format!("`{arg}`: hyper-N needs a whole number of modules N >= 1, e.g. hyper-10")
-        })?;
-        if n == 0 || n > 10_000 {
-            return Err(format!("`{arg}`: N must be in [1, 10000]"));
-        }
-        return Ok(defaults::hyper_chain(n));
+    if arg.starts_with("hyper-") {
+        return modex_kinematics::named_robot(arg, std::path::Path::new(""))
+            .map_err(|e| format!("`{arg}`: {e}"));
     }
     let path = std::path::Path::new(arg);
     if !path.exists() {
