@@ -119,6 +119,52 @@ pub(crate) fn backward_pass(model: &Model, data: &mut Data) {
     }
 }
 
+/// The shared body of every RNEA variant: checks the inputs once, runs both passes.
+fn inverse_dynamics<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    q: &[f64],
+    qd: Option<&[f64]>,
+    qdd: Option<&[f64]>,
+    with_gravity: bool,
+    tool_wrench: Option<&Wrench>,
+) -> Result<&'d [f64], DynamicsError> {
+    check(model, "q", q)?;
+    for (what, x) in [("qd", qd), ("qdd", qdd)] {
+        if let Some(x) = x {
+            check(model, what, x)?;
+        }
+    }
+    if let Some(w) = tool_wrench
+        && let Some((index, &value)) = w
+            .to_vec6()
+            .0
+            .iter()
+            .enumerate()
+            .find(|(_, v)| !v.is_finite())
+    {
+        return Err(modex_kinematics::KinematicsError::NotFinite {
+            what: "tool_wrench",
+            index,
+            value,
+        }
+        .into());
+    }
+    forward_pass(
+        model,
+        data,
+        q,
+        qd,
+        qdd,
+        base_acceleration(model, with_gravity),
+    );
+    if let (Some(w), Some(last)) = (tool_wrench, data.wrench.last_mut()) {
+        *last += model.last_from_tool.act_wrench(w);
+    }
+    backward_pass(model, data);
+    Ok(&data.tau)
+}
+
 /// Inverse dynamics τ = M(q)q̈ + C(q, q̇)q̇ + φ(q) by the recursive Newton–Euler algorithm.
 /// Writes `data.tau` (and the frames, twists, accelerations and wrenches).
 pub fn rnea<'d>(
@@ -128,7 +174,7 @@ pub fn rnea<'d>(
     qd: &[f64],
     qdd: &[f64],
 ) -> Result<&'d [f64], DynamicsError> {
-    rnea_with_tool_wrench(model, data, q, qd, qdd, &Wrench::ZERO)
+    inverse_dynamics(model, data, q, Some(qd), Some(qdd), true, None)
 }
 
 /// [`rnea`] with an external wrench F_{n+1} that the tool exerts on the environment, given in
@@ -141,30 +187,7 @@ pub fn rnea_with_tool_wrench<'d>(
     qdd: &[f64],
     tool_wrench: &Wrench,
 ) -> Result<&'d [f64], DynamicsError> {
-    check(model, "q", q)?;
-    check(model, "qd", qd)?;
-    check(model, "qdd", qdd)?;
-    if !(tool_wrench.f.is_finite() && tool_wrench.t.is_finite()) {
-        return Err(modex_kinematics::KinematicsError::NotFinite {
-            what: "tool_wrench",
-            index: 0,
-            value: f64::NAN,
-        }
-        .into());
-    }
-    forward_pass(
-        model,
-        data,
-        q,
-        Some(qd),
-        Some(qdd),
-        base_acceleration(model, true),
-    );
-    if let Some(last) = data.wrench.last_mut() {
-        *last += model.last_from_tool.act_wrench(tool_wrench);
-    }
-    backward_pass(model, data);
-    Ok(&data.tau)
+    inverse_dynamics(model, data, q, Some(qd), Some(qdd), true, Some(tool_wrench))
 }
 
 /// Nonlinear effects h(q, q̇) = C(q, q̇)q̇ + φ(q) = RNEA(q, q̇, 0). Writes `data.tau`.
@@ -174,18 +197,7 @@ pub fn nonlinear_effects<'d>(
     q: &[f64],
     qd: &[f64],
 ) -> Result<&'d [f64], DynamicsError> {
-    check(model, "q", q)?;
-    check(model, "qd", qd)?;
-    forward_pass(
-        model,
-        data,
-        q,
-        Some(qd),
-        None,
-        base_acceleration(model, true),
-    );
-    backward_pass(model, data);
-    Ok(&data.tau)
+    inverse_dynamics(model, data, q, Some(qd), None, true, None)
 }
 
 /// Generalized gravity φ(q) = RNEA(q, 0, 0) (the static torques). Writes `data.tau`.
@@ -194,10 +206,7 @@ pub fn generalized_gravity<'d>(
     data: &'d mut Data,
     q: &[f64],
 ) -> Result<&'d [f64], DynamicsError> {
-    check(model, "q", q)?;
-    forward_pass(model, data, q, None, None, base_acceleration(model, true));
-    backward_pass(model, data);
-    Ok(&data.tau)
+    inverse_dynamics(model, data, q, None, None, true, None)
 }
 
 /// RNEA without gravity (V̇₀ = 0): M(q)q̈ + C(q, q̇)q̇. Writes `data.tau`.
@@ -208,17 +217,5 @@ pub fn rnea_without_gravity<'d>(
     qd: &[f64],
     qdd: &[f64],
 ) -> Result<&'d [f64], DynamicsError> {
-    check(model, "q", q)?;
-    check(model, "qd", qd)?;
-    check(model, "qdd", qdd)?;
-    forward_pass(
-        model,
-        data,
-        q,
-        Some(qd),
-        Some(qdd),
-        base_acceleration(model, false),
-    );
-    backward_pass(model, data);
-    Ok(&data.tau)
+    inverse_dynamics(model, data, q, Some(qd), Some(qdd), false, None)
 }

@@ -385,3 +385,38 @@ fn spec_check_32_static_torque_regression() {
         }
     }
 }
+
+#[test]
+fn tool_wrench_enters_as_the_transposed_body_jacobian() {
+    // τ(F_t) − τ(0) = J_bᵀ F_t with the tool-frame body Jacobian (eq. 39's J_tᵀ F_t term).
+    let model = dissertation_7dof();
+    let mut data = Data::new(&model);
+    let mut kin = model.create_data();
+    let f = modex_lie::Wrench::new(
+        glam::DVec3::new(0.3, -1.2, 2.0),
+        glam::DVec3::new(0.05, 0.02, -0.1),
+    );
+    for (q, qd, qdd) in states(&model, 39, 50) {
+        let base = rnea(&model, &mut data, &q, &qd, &qdd).unwrap().to_vec();
+        let loaded = modex_dynamics::rnea_with_tool_wrench(&model, &mut data, &q, &qd, &qdd, &f)
+            .unwrap()
+            .to_vec();
+        let jb = jacobian_body(&model, &mut kin, &q).unwrap().to_vec();
+        for i in 0..7 {
+            assert!(
+                (loaded[i] - base[i] - f.dot(&jb[i])).abs() <= 1e-12,
+                "joint {i}"
+            );
+        }
+        let global = GlobalForm::new(&model, &q, &qd)
+            .unwrap()
+            .inverse_dynamics(&qd, &qdd, &f);
+        assert!(max_rel(&global, &loaded) <= 1e-10);
+    }
+    let bad = modex_lie::Wrench::new(glam::DVec3::new(0.0, f64::NAN, 0.0), glam::DVec3::ZERO);
+    let e = modex_dynamics::rnea_with_tool_wrench(
+        &model, &mut data, &[0.0; 7], &[0.0; 7], &[0.0; 7], &bad,
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("tool_wrench[1]"), "{e}");
+}

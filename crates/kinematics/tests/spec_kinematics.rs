@@ -2,8 +2,8 @@
 
 mod common;
 
-use common::{assert_close, random_states};
-use glam::{DMat3, DVec3};
+use common::random_states;
+use glam::DVec3;
 use modex_kinematics::closed_form::{
     corrected_twists, eq13_entries, eq16_entries, fk_7dof, jacobian_space_compact,
 };
@@ -297,7 +297,6 @@ fn robot_file_fixture_matches_the_code_defaults() {
     assert!(loaded.warnings.is_empty());
     let m = Model::from_description(&loaded.description).unwrap();
     assert_eq!(m, dissertation_7dof());
-    let _ = DMat3::IDENTITY;
 }
 
 #[test]
@@ -309,5 +308,4 @@ fn printed_twists_are_wrong_as_documented() {
     let xi3 = printed[0].1;
     assert!((xi3.w.cross(xi3.v) - DVec3::new(0.0, 0.0, -0.18)).length() < 1e-15);
     assert!((printed[0].1 - corrected[2]).norm() > 0.1);
-    let _ = assert_close;
 }

@@ -6,8 +6,7 @@ use crate::figures::{Series, line_plot};
 use crate::output::{write_atomic, write_json};
 use crate::reproduce::{Claim, Experiment};
 use modex_dynamics::{
-    Data, GlobalForm, coriolis_matrix, crba, generalized_gravity, rnea, rnea_without_gravity,
-    static_torque_sweep,
+    Data, GlobalForm, crba, generalized_gravity, rnea, rnea_without_gravity, static_torque_sweep,
 };
 use modex_kinematics::{JointKind, Model, jacobian_body};
 use rand::{RngExt, SeedableRng};
@@ -153,7 +152,6 @@ pub fn run(model: &Model, dir: &Path) -> Result<Experiment, String> {
                 .map(|k| (nmat[k] + nmat[(k % n) * n + k / n]).abs())
                 .fold(0.0, f64::max),
         );
-        let _ = coriolis_matrix(model, &mut data, &q, &qd).map_err(e)?;
     }
 
     // Errata, shown numerically at a reference configuration.
