@@ -37,7 +37,7 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-/// A line plot with a legend, written to `path` (SVG), then renamed into place atomically.
+/// A line plot with a legend, written to `path` (SVG) atomically.
 pub fn line_plot(
     path: &Path,
     title: &str,
@@ -45,13 +45,10 @@ pub fn line_plot(
     y_label: &str,
     series: &[Series],
 ) -> Result<(), String> {
-    let tmp = path.with_extension("svg.tmp");
-    {
-        let root = SVGBackend::new(&tmp, (900, 560)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
+    render_atomic(path, (900, 560), |root| {
         let (x0, x1) = range(series.iter().flat_map(|s| s.points.iter().map(|p| p.0)));
         let (y0, y1) = range(series.iter().flat_map(|s| s.points.iter().map(|p| p.1)));
-        let mut chart = ChartBuilder::on(&root)
+        let mut chart = ChartBuilder::on(root)
             .caption(title, ("sans-serif", 22))
             .margin(16)
             .x_label_area_size(46)
@@ -83,7 +80,287 @@ pub fn line_plot(
             .border_style(BLACK)
             .draw()
             .map_err(|e| e.to_string())?;
+        Ok(())
+    })
+}
+
+/// Renders into a temporary file beside `path`, then renames it into place, so a killed run
+/// never leaves a truncated figure.
+fn render_atomic(
+    path: &Path,
+    size: (u32, u32),
+    draw: impl FnOnce(&DrawingArea<SVGBackend<'_>, plotters::coord::Shift>) -> Result<(), String>,
+) -> Result<(), String> {
+    let tmp = path.with_extension("svg.tmp");
+    {
+        let root = SVGBackend::new(&tmp, size).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        draw(&root)?;
         root.present().map_err(|e| e.to_string())?;
     }
     std::fs::rename(&tmp, path).map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
+/// The colour of series `k`.
+pub fn color(k: usize) -> RGBColor {
+    PALETTE[k % PALETTE.len()]
+}
+
+/// One scatter panel: labelled point series on equal or free axes.
+pub struct ScatterPanel {
+    /// Panel title.
+    pub title: String,
+    /// Axis labels.
+    pub x_label: String,
+    /// Axis labels.
+    pub y_label: String,
+    /// The point series.
+    pub series: Vec<Series>,
+    /// Same scale on both axes (geometry), or independent ranges (objective spaces).
+    pub equal_axes: bool,
+}
+
+fn equalise((x0, x1): (f64, f64), (y0, y1): (f64, f64)) -> ((f64, f64), (f64, f64)) {
+    let half = 0.5 * (x1 - x0).max(y1 - y0);
+    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+    ((cx - half, cx + half), (cy - half, cy + half))
+}
+
+/// Scatter panels side by side in one SVG (`columns` per row), each with a legend.
+pub fn scatter_panels(
+    path: &Path,
+    title: &str,
+    panels: &[ScatterPanel],
+    columns: usize,
+) -> Result<(), String> {
+    let columns = columns.max(1);
+    let rows = panels.len().div_ceil(columns).max(1);
+    let size = (460 * columns as u32, 440 * rows as u32 + 40);
+    render_atomic(path, size, |root| {
+        let root = root
+            .titled(title, ("sans-serif", 22))
+            .map_err(|e| e.to_string())?;
+        let areas = root.split_evenly((rows, columns));
+        for (panel, area) in panels.iter().zip(&areas) {
+            let mut xr = range(
+                panel
+                    .series
+                    .iter()
+                    .flat_map(|s| s.points.iter().map(|p| p.0)),
+            );
+            let mut yr = range(
+                panel
+                    .series
+                    .iter()
+                    .flat_map(|s| s.points.iter().map(|p| p.1)),
+            );
+            if panel.equal_axes {
+                (xr, yr) = equalise(xr, yr);
+            }
+            let mut chart = ChartBuilder::on(area)
+                .caption(&panel.title, ("sans-serif", 16))
+                .margin(12)
+                .x_label_area_size(40)
+                .y_label_area_size(56)
+                .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
+                .map_err(|e| e.to_string())?;
+            chart
+                .configure_mesh()
+                .x_desc(panel.x_label.as_str())
+                .y_desc(panel.y_label.as_str())
+                .draw()
+                .map_err(|e| e.to_string())?;
+            for (k, s) in panel.series.iter().enumerate() {
+                let c = color(k);
+                let radius = if s.points.len() > 2000 { 1 } else { 4 };
+                chart
+                    .draw_series(
+                        s.points
+                            .iter()
+                            .map(|&p| Circle::new(p, radius, c.mix(0.6).filled())),
+                    )
+                    .map_err(|e| e.to_string())?
+                    .label(s.label.clone())
+                    .legend(move |(x, y)| Circle::new((x + 8, y), 4, c.filled()));
+            }
+            if panel.series.len() > 1 || !panel.series.iter().all(|s| s.label.is_empty()) {
+                chart
+                    .configure_series_labels()
+                    .background_style(WHITE.mix(0.85))
+                    .border_style(BLACK)
+                    .draw()
+                    .map_err(|e| e.to_string())?;
+            }
+        }
+        Ok(())
+    })
+}
+
+/// A grouped bar chart: one group per category, one bar per series in each group.
+pub fn bar_chart(
+    path: &Path,
+    title: &str,
+    y_label: &str,
+    categories: &[String],
+    series: &[(String, Vec<f64>)],
+) -> Result<(), String> {
+    render_atomic(path, (900, 560), |root| {
+        let ymax = series
+            .iter()
+            .flat_map(|s| s.1.iter().copied())
+            .fold(0.0_f64, f64::max)
+            .max(1e-12)
+            * 1.15;
+        let ymin = series
+            .iter()
+            .flat_map(|s| s.1.iter().copied())
+            .fold(0.0_f64, f64::min)
+            * 1.15;
+        let groups = categories.len() as f64;
+        let cats = categories.to_vec();
+        let mut chart = ChartBuilder::on(root)
+            .caption(title, ("sans-serif", 22))
+            .margin(16)
+            .x_label_area_size(46)
+            .y_label_area_size(70)
+            .build_cartesian_2d(-0.5..groups - 0.5, ymin..ymax)
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .disable_x_mesh()
+            .x_labels(categories.len())
+            .x_label_formatter(&|x: &f64| {
+                let i = x.round();
+                if (x - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < cats.len() {
+                    cats[i as usize].clone()
+                } else {
+                    String::new()
+                }
+            })
+            .y_desc(y_label)
+            .draw()
+            .map_err(|e| e.to_string())?;
+        let width = 0.8 / series.len().max(1) as f64;
+        for (k, (label, values)) in series.iter().enumerate() {
+            let c = color(k);
+            chart
+                .draw_series(values.iter().enumerate().map(|(g, &v)| {
+                    let x0 = g as f64 - 0.4 + k as f64 * width;
+                    Rectangle::new([(x0, 0.0), (x0 + width * 0.92, v)], c.filled())
+                }))
+                .map_err(|e| e.to_string())?
+                .label(label.clone())
+                .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 14, y + 5)], c.filled()));
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|e| e.to_string())?;
+        Ok(())
+    })
+}
+
+/// One occupancy-image panel: filled cells of a regular grid, merged into row runs so a
+/// 1 mm image of a large workspace stays a small SVG.
+pub struct GridPanel {
+    /// Panel title.
+    pub title: String,
+    /// Axis labels.
+    pub x_label: String,
+    /// Axis labels.
+    pub y_label: String,
+    /// Coordinates of cell column 0 / row 0's lower corner, and the cell size.
+    pub origin: (f64, f64),
+    /// Cell edge.
+    pub cell: f64,
+    /// Columns.
+    pub width: usize,
+    /// Row-major cell categories (`None` = empty), `cells[row * width + col]`.
+    pub cells: Vec<Option<usize>>,
+    /// Legend label per category.
+    pub legend: Vec<String>,
+}
+
+/// Grid panels side by side in one SVG, equal axes.
+pub fn grid_panels(
+    path: &Path,
+    title: &str,
+    panels: &[GridPanel],
+    columns: usize,
+) -> Result<(), String> {
+    let columns = columns.max(1);
+    let rows = panels.len().div_ceil(columns).max(1);
+    let size = (460 * columns as u32, 440 * rows as u32 + 40);
+    render_atomic(path, size, |root| {
+        let root = root
+            .titled(title, ("sans-serif", 22))
+            .map_err(|e| e.to_string())?;
+        let areas = root.split_evenly((rows, columns));
+        for (panel, area) in panels.iter().zip(&areas) {
+            let height = panel.cells.len() / panel.width.max(1);
+            let (x0, y0) = panel.origin;
+            let xr = (x0, x0 + panel.width as f64 * panel.cell);
+            let yr = (y0, y0 + height as f64 * panel.cell);
+            let (xr, yr) = equalise(xr, yr);
+            let mut chart = ChartBuilder::on(area)
+                .caption(&panel.title, ("sans-serif", 16))
+                .margin(12)
+                .x_label_area_size(40)
+                .y_label_area_size(56)
+                .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
+                .map_err(|e| e.to_string())?;
+            chart
+                .configure_mesh()
+                .x_desc(panel.x_label.as_str())
+                .y_desc(panel.y_label.as_str())
+                .draw()
+                .map_err(|e| e.to_string())?;
+            let mut runs = Vec::new();
+            for row in 0..height {
+                let line = &panel.cells[row * panel.width..(row + 1) * panel.width];
+                let mut col = 0;
+                while col < line.len() {
+                    let Some(cat) = line[col] else {
+                        col += 1;
+                        continue;
+                    };
+                    let start = col;
+                    while col < line.len() && line[col] == Some(cat) {
+                        col += 1;
+                    }
+                    runs.push((cat, row, start, col));
+                }
+            }
+            for (cat, label) in panel.legend.iter().enumerate() {
+                let c = color(cat);
+                chart
+                    .draw_series(runs.iter().filter(|r| r.0 == cat).map(|&(_, row, a, b)| {
+                        let ya = y0 + row as f64 * panel.cell;
+                        Rectangle::new(
+                            [
+                                (x0 + a as f64 * panel.cell, ya),
+                                (x0 + b as f64 * panel.cell, ya + panel.cell),
+                            ],
+                            c.filled(),
+                        )
+                    }))
+                    .map_err(|e| e.to_string())?
+                    .label(label.clone())
+                    .legend(move |(x, y)| {
+                        Rectangle::new([(x, y - 5), (x + 14, y + 5)], c.filled())
+                    });
+            }
+            if panel.legend.len() > 1 {
+                chart
+                    .configure_series_labels()
+                    .background_style(WHITE.mix(0.85))
+                    .border_style(BLACK)
+                    .draw()
+                    .map_err(|e| e.to_string())?;
+            }
+        }
+        Ok(())
+    })
 }

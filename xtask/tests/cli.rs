@@ -104,3 +104,75 @@ fn export_does_not_overwrite_without_force() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("neither a file nor a known robot"));
 }
+
+fn summary(dir: &std::path::Path, experiment: &str) -> serde_json::Value {
+    let text = std::fs::read_to_string(dir.join(experiment).join("summary.json"))
+        .expect("the experiment wrote its summary");
+    serde_json::from_str(&text).expect("summary.json is JSON")
+}
+
+#[test]
+fn reproduce_analysis_experiments_state_their_claims() {
+    let out = tmp("reproduce-analysis");
+    let status = xtask()
+        .args([
+            "reproduce",
+            "singularity",
+            "manipulability",
+            "workspace",
+            "--out",
+        ])
+        .arg(&out)
+        .status()
+        .expect("xtask runs");
+    assert!(status.success());
+    // E4: Table 2 rows 1–9 are singular only through θ3 = nπ; rows 10–12 are not singular; no
+    // instance disagrees with the corrected set S1 ∪ S2.
+    let s = summary(&out, "singularity");
+    let rows = s["table2"].as_array().expect("table2 rows");
+    assert_eq!(rows.len(), 12);
+    for r in rows {
+        let row = r["row"].as_u64().expect("row number");
+        let want = if row <= 9 { "singular" } else { "not singular" };
+        assert_eq!(r["verdict"], want, "row {row}: {r}");
+    }
+    assert_eq!(s["table2_unexplained_instances"], 0);
+    // E5 units guard: κ of the translational block is the same in mm and m.
+    let m = summary(&out, "manipulability");
+    let (a, b) = (
+        m["units_guard"]["translational_block_condition_mm"]
+            .as_f64()
+            .expect("number"),
+        m["units_guard"]["translational_block_condition_m"]
+            .as_f64()
+            .expect("number"),
+    );
+    assert!((a - b).abs() <= 1e-9 * a, "{a} vs {b}");
+    // E6–E7: every figure exists and each claim has one of the three verdicts.
+    for f in [
+        "workspace/fig18_module_workspace.svg",
+        "workspace/fig19_module_vs_jpl_link.svg",
+        "workspace/fig20_projections.svg",
+        "singularity/fig_singular_s1.svg",
+        "manipulability/fig_manipulability_ellipsoids.svg",
+    ] {
+        let text = std::fs::read_to_string(out.join(f)).expect("figure exists");
+        assert!(text.starts_with("<svg") && text.contains("</svg>"), "{f}");
+    }
+    let w = summary(&out, "workspace");
+    assert!(
+        w["proposed"]["volume"]["volume_cm3"].as_f64() < w["jpl"]["volume"]["volume_cm3"].as_f64()
+    );
+    for claim in w["claims"].as_array().expect("claims") {
+        assert!(
+            [
+                "reproduced",
+                "reproduced under stated assumptions",
+                "not reproduced"
+            ]
+            .contains(&claim["verdict"].as_str().expect("verdict")),
+            "{claim}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&out);
+}

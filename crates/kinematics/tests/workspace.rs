@@ -232,3 +232,34 @@ fn projection_and_area_on_a_hand_made_set() {
     let empty = projection(&[], Plane::Xy, px).unwrap();
     assert_eq!((empty.width, empty.height, empty.area()), (0, 0, 0.0));
 }
+
+#[test]
+fn spec_check_49_jpl_comparison() {
+    // SPEC E7: the JPL-type arm of §1.7 (fixture file) against the proposed arm, N = 10⁶,
+    // seed 0, 5 mm voxels and pixels.
+    let robots = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/robots");
+    let jpl = Model::from_description(
+        &modex_kinematics::named_robot("jpl-serpentine", &robots).expect("the JPL fixture loads"),
+    )
+    .expect("the JPL fixture builds");
+    let ours = dissertation_7dof();
+    let (p_jpl, p_ours) = (
+        sample_tool_positions(&jpl, 1_000_000, 0).unwrap(),
+        sample_tool_positions(&ours, 1_000_000, 0).unwrap(),
+    );
+    let (v_jpl, v_ours) = (
+        voxel_volume(&p_jpl, 0.005).unwrap(),
+        voxel_volume(&p_ours, 0.005).unwrap(),
+    );
+    let (iou_jpl, iou_ours) = (
+        rotated_iou(&p_jpl, 0.005, FRAC_PI_4).unwrap(),
+        rotated_iou(&p_ours, 0.005, FRAC_PI_4).unwrap(),
+    );
+    println!(
+        "check 49: V_JPL = {:.0} cm³, V_proposed = {:.0} cm³; IoU(45°) JPL {iou_jpl:.4}, proposed {iou_ours:.4}",
+        v_jpl * 1e6,
+        v_ours * 1e6
+    );
+    assert!(v_jpl > v_ours);
+    assert!(iou_ours > iou_jpl && iou_ours >= 0.97);
+}

@@ -2,6 +2,9 @@
 
 pub mod dynamics;
 pub mod kinematics;
+pub mod manipulability;
+pub mod singularity;
+pub mod workspace;
 
 use crate::output::{experiment_dir, write_json};
 use serde_json::{Value, json};
@@ -57,6 +60,18 @@ pub const EXPERIMENTS: &[(&str, &str)] = &[
         "dynamics",
         "E2: static torques 0 -> 30 deg (Fig. 4), global matrix form vs recursive, Chapter IV errata",
     ),
+    (
+        "singularity",
+        "E4: Table 2 rows tested by SVD (errata), the singular set S1 u S2",
+    ),
+    (
+        "manipulability",
+        "E5: velocity-scaled ellipsoids and condition numbers at q* vs eqs. 28-30",
+    ),
+    (
+        "workspace",
+        "E6-E7: module workspace (Figs. 18-19), proposed arm vs JPL serpentine (Fig. 20), volumes, IoU",
+    ),
 ];
 
 /// Runs the named experiments (all when empty) and writes the index.
@@ -83,6 +98,9 @@ pub fn run(names: &[String], out: &Path) -> Result<(), String> {
         let exp = match name {
             "kinematics" => kinematics::run(&robot, &dir)?,
             "dynamics" => dynamics::run(&robot, &dir)?,
+            "singularity" => singularity::run(&robot, &dir)?,
+            "manipulability" => manipulability::run(&robot, &dir)?,
+            "workspace" => workspace::run(&robot, &dir)?,
             other => return Err(format!("experiment `{other}` is listed but not wired")),
         };
         eprintln!(

@@ -1,0 +1,281 @@
+//! Experiment `manipulability` (SPEC E5, §2.5): the velocity-scaled manipulability ellipsoids
+//! and condition numbers at the configuration q* of eqs. 28–30, for the spatial Jacobian (the
+//! paper's) and the tip Jacobian, in mm (the paper's unit) and m (the units guard), next to the
+//! printed numbers.
+
+use crate::figures::{ScatterPanel, Series, scatter_panels};
+use crate::output::{write_atomic, write_json};
+use crate::reproduce::{Claim, Experiment};
+use modex_kinematics::analysis::manipulability::{
+    Ellipsoid, LengthUnit, Manipulability, manipulability,
+};
+use modex_kinematics::{JointKind, Model, jacobian_space, jacobian_tip};
+use serde_json::{Value, json};
+use std::f64::consts::{FRAC_PI_4, PI};
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// q* (SPEC §2.5): the vector printed as "[θ₁,max … θ₇,max]", prismatic entries read as mm.
+pub const Q_STAR: [f64; 7] = [
+    0.39e-3,
+    PI / 8.0,
+    PI / 6.0,
+    0.39e-3,
+    PI / 8.0,
+    PI / 6.0,
+    PI / 8.0,
+];
+/// R = (π/4) I: rad/s for revolute joints, mm/s (in mm units) for prismatic ones.
+pub const QD_MAX: f64 = FRAC_PI_4;
+/// Eq. 28 as printed: coefficients of X², Y², Z² (mm⁻² s²).
+pub const PAPER_TRANSLATIONAL: [f64; 3] = [8.00e-5, 1.99e-5, 1.0e-3];
+/// Eq. 29 as printed: coefficients of θ_X², θ_Y², θ_Z² (rad⁻² s²).
+pub const PAPER_ROTATIONAL: [f64; 3] = [1.0822, 0.5564, 0.6506];
+/// Eq. 30 as printed (it is 1/κ, SPEC D2.7).
+pub const PAPER_INVERSE_CONDITION: f64 = 1.5e-5;
+
+fn ellipsoid_json(e: &Ellipsoid) -> Value {
+    json!({
+        "matrix": e.matrix, "diagonal": e.axis_aligned_coefficients, "semi_axes": e.semi_axes,
+        "directions": e.directions, "condition_number": e.condition_number,
+    })
+}
+
+fn result_json(m: &Manipulability) -> Value {
+    json!({
+        "singular_values": m.singular_values, "yoshikawa": m.yoshikawa,
+        "condition_number": m.condition_number, "inverse_condition_number": m.inverse_condition_number,
+        "translational": ellipsoid_json(&m.translational), "rotational": ellipsoid_json(&m.rotational),
+        "scaled_jacobian": m.scaled_jacobian,
+    })
+}
+
+/// Boundary of the shadow of {V : Vᵀ A⁻¹ V ≤ 1} on coordinates (a, b), A = Σ σ_k² d_k d_kᵀ:
+/// the ellipse of the 2×2 principal block of A.
+fn shadow(e: &Ellipsoid, a: usize, b: usize) -> Vec<(f64, f64)> {
+    let block = |i: usize, j: usize| -> f64 {
+        (0..3)
+            .map(|k| e.semi_axes[k].powi(2) * e.directions[k][i] * e.directions[k][j])
+            .sum()
+    };
+    let (p, q, r) = (block(a, a), block(a, b), block(b, b));
+    // Boundary points: L·(cos t, sin t) with L Lᵀ = [[p, q], [q, r]] (Cholesky).
+    let l11 = p.max(0.0).sqrt();
+    let l21 = if l11 > 0.0 { q / l11 } else { 0.0 };
+    let l22 = (r - l21 * l21).max(0.0).sqrt();
+    (0..=180)
+        .map(|k| {
+            let t = f64::from(k) * 2.0 * PI / 180.0;
+            let (s, c) = t.sin_cos();
+            (l11 * c, l21 * c + l22 * s)
+        })
+        .collect()
+}
+
+/// The printed axis-aligned ellipse a X² + b Y² ≤ 1 on the same plane.
+fn printed_ellipse(ca: f64, cb: f64) -> Vec<(f64, f64)> {
+    (0..=180)
+        .map(|k| {
+            let t = f64::from(k) * 2.0 * PI / 180.0;
+            (t.cos() / ca.sqrt(), t.sin() / cb.sqrt())
+        })
+        .collect()
+}
+
+/// Runs E5 on the 7-DOF robot.
+pub fn run(model: &Model, dir: &Path) -> Result<Experiment, String> {
+    let e = |x: modex_kinematics::KinematicsError| x.to_string();
+    let mut data = model.create_data();
+    let js = jacobian_space(model, &mut data, &Q_STAR)
+        .map_err(e)?
+        .to_vec();
+    let jt = jacobian_tip(model, &mut data, &Q_STAR).map_err(e)?.to_vec();
+    // The same physical limits in both units: π/4 mm/s is π/4·10⁻³ m/s for a prismatic joint.
+    let qd_in = |unit: LengthUnit| -> Vec<f64> {
+        model
+            .joints
+            .iter()
+            .map(|j| match j.motion.kind() {
+                JointKind::Prismatic => QD_MAX * unit.per_metre() / 1000.0,
+                JointKind::Revolute => QD_MAX,
+            })
+            .collect()
+    };
+    let mut results = Vec::new();
+    for (name, jac) in [("spatial", &js), ("tip", &jt)] {
+        for unit in [LengthUnit::Millimetre, LengthUnit::Metre] {
+            results.push((
+                name,
+                unit,
+                manipulability(model, jac, &qd_in(unit), unit).map_err(e)?,
+            ));
+        }
+    }
+    let find = |name: &str, unit: LengthUnit| {
+        results
+            .iter()
+            .find(|r| r.0 == name && r.1 == unit)
+            .map(|r| &r.2)
+            .ok_or_else(|| format!("missing {name} result"))
+    };
+    let s_mm = find("spatial", LengthUnit::Millimetre)?;
+    let t_mm = find("tip", LengthUnit::Millimetre)?;
+    let s_m = find("spatial", LengthUnit::Metre)?;
+    let diag = |el: &Ellipsoid| el.axis_aligned_coefficients.unwrap_or([f64::NAN; 3]);
+    let (st, sr) = (diag(&s_mm.translational), diag(&s_mm.rotational));
+    let ratio =
+        |a: [f64; 3], b: [f64; 3]| -> Vec<f64> { a.iter().zip(&b).map(|(x, y)| x / y).collect() };
+    // Units guard (SPEC check 50): the translational block's 1/κ does not depend on the unit;
+    // the full 6×7 one does (mm and rad mixed).
+    let block_kappa_mm = s_mm.translational.condition_number;
+    let block_kappa_m = s_m.translational.condition_number;
+
+    // Figure: the shadows of the spatial translational ellipsoid vs the printed eq. 28.
+    let planes = [("x-y", 0, 1), ("x-z", 0, 2), ("y-z", 1, 2)];
+    let panels: Vec<ScatterPanel> = planes
+        .iter()
+        .map(|&(label, a, b)| ScatterPanel {
+            title: format!("translational, {label} (mm/s)"),
+            x_label: format!("v_{}", ["x", "y", "z"][a]),
+            y_label: format!("v_{}", ["x", "y", "z"][b]),
+            series: vec![
+                Series {
+                    label: "J_s (ours)".into(),
+                    points: shadow(&s_mm.translational, a, b),
+                },
+                Series {
+                    label: "J_t (ours)".into(),
+                    points: shadow(&t_mm.translational, a, b),
+                },
+                Series {
+                    label: "eq. 28 as printed".into(),
+                    points: printed_ellipse(PAPER_TRANSLATIONAL[a], PAPER_TRANSLATIONAL[b]),
+                },
+            ],
+            equal_axes: true,
+        })
+        .chain(planes.iter().map(|&(label, a, b)| ScatterPanel {
+            title: format!("rotational, {label} (rad/s)"),
+            x_label: format!("ω_{}", ["x", "y", "z"][a]),
+            y_label: format!("ω_{}", ["x", "y", "z"][b]),
+            series: vec![
+                Series {
+                    label: "ours (J_s = J_t rotation)".into(),
+                    points: shadow(&s_mm.rotational, a, b),
+                },
+                Series {
+                    label: "eq. 29 as printed".into(),
+                    points: printed_ellipse(PAPER_ROTATIONAL[a], PAPER_ROTATIONAL[b]),
+                },
+            ],
+            equal_axes: true,
+        }))
+        .collect();
+    scatter_panels(
+        &dir.join("fig_manipulability_ellipsoids.svg"),
+        "Eqs. 28-29: shadows of the velocity ellipsoids at q* (R = π/4 I, mm)",
+        &panels,
+        3,
+    )?;
+
+    let claims = vec![
+        Claim::new(
+            "E5-eq28",
+            "translational ellipsoid 8.00e-5 X² + 1.99e-5 Y² + 0.001 Z² ≤ 1 (eq. 28)",
+            "not reproduced",
+            format!(
+                "ours (J_s, mm, q*): diagonal {:.3e}, {:.3e}, {:.3e} (ratio to printed {:.2?}); same order of magnitude only, and the matrix is not diagonal; with the tip Jacobian {:.3e}, {:.3e}, {:.3e}",
+                st[0],
+                st[1],
+                st[2],
+                ratio(st, PAPER_TRANSLATIONAL),
+                diag(&t_mm.translational)[0],
+                diag(&t_mm.translational)[1],
+                diag(&t_mm.translational)[2]
+            ),
+        ),
+        Claim::new(
+            "E5-eq29",
+            "rotational ellipsoid 1.0822 θX² + 0.5564 θY² + 0.6506 θZ² ≤ 1 (eq. 29)",
+            "not reproduced",
+            format!(
+                "ours: diagonal {:.3}, {:.3}, {:.3}, off-diagonal xy {:.3}; these depend on the joint angles only, so the printed configuration (or Jacobian) is not the one used",
+                sr[0],
+                sr[1],
+                sr[2],
+                s_mm.rotational.matrix.map_or(f64::NAN, |m| m[0][1])
+            ),
+        ),
+        Claim::new(
+            "E5-eq30",
+            "condition number C̃ = σ̃₁/σ̃₆ = 1.5e-5 (eq. 30; the value is 1/κ, SPEC D2.7)",
+            "not reproduced",
+            format!(
+                "ours 1/κ(J̃_s, mm) = {:.2e}, 1/κ(J̃_t, mm) = {:.2e}: order of magnitude only; κ of the translational block is unit-free: {:.6} (mm) vs {:.6} (m)",
+                s_mm.inverse_condition_number,
+                t_mm.inverse_condition_number,
+                block_kappa_mm,
+                block_kappa_m
+            ),
+        ),
+    ];
+    let summary = json!({
+        "experiment": "manipulability",
+        "seed": Value::Null,
+        "q_star": Q_STAR,
+        "qd_max": QD_MAX,
+        "paper": {"translational": PAPER_TRANSLATIONAL, "rotational": PAPER_ROTATIONAL, "inverse_condition_number": PAPER_INVERSE_CONDITION},
+        "results": results.iter().map(|(name, unit, m)| json!({"jacobian": name, "unit": unit, "result": result_json(m)})).collect::<Vec<_>>(),
+        "units_guard": {"translational_block_condition_mm": block_kappa_mm, "translational_block_condition_m": block_kappa_m},
+        "claims": claims.iter().map(Claim::to_json).collect::<Vec<_>>(),
+    });
+    write_json(&dir.join("summary.json"), &summary)?;
+    let mut report = String::from(
+        "# E5 — manipulability ellipsoids and condition number (eqs. 24–30)\n\nAt q* = (0.39 mm, π/8, π/6, 0.39 mm, π/8, π/6, π/8), R = (π/4)I, mm units (SPEC §2.5).\n\n| quantity | J_s (ours) | J_t (ours) | paper |\n|---|---|---|---|\n",
+    );
+    let fmt3 = |v: [f64; 3]| format!("{:.3e}, {:.3e}, {:.3e}", v[0], v[1], v[2]);
+    let _ = writeln!(
+        report,
+        "| translational diagonal (mm⁻²s²) | {} | {} | {} |",
+        fmt3(st),
+        fmt3(diag(&t_mm.translational)),
+        fmt3(PAPER_TRANSLATIONAL)
+    );
+    let _ = writeln!(
+        report,
+        "| translational semi-axes (mm/s) | {} | {} | {} |",
+        fmt3(s_mm.translational.semi_axes),
+        fmt3(t_mm.translational.semi_axes),
+        fmt3(PAPER_TRANSLATIONAL.map(|c| 1.0 / c.sqrt()))
+    );
+    let _ = writeln!(
+        report,
+        "| rotational diagonal (rad⁻²s²) | {} | {} | {} |",
+        fmt3(sr),
+        fmt3(diag(&t_mm.rotational)),
+        fmt3(PAPER_ROTATIONAL)
+    );
+    let _ = writeln!(
+        report,
+        "| 1/κ full 6×7 | {:.2e} | {:.2e} | {:.1e} |",
+        s_mm.inverse_condition_number, t_mm.inverse_condition_number, PAPER_INVERSE_CONDITION
+    );
+    let _ = writeln!(
+        report,
+        "| κ translational / rotational block | {:.3} / {:.3} | {:.3} / {:.3} | — |",
+        s_mm.translational.condition_number,
+        s_mm.rotational.condition_number,
+        t_mm.translational.condition_number,
+        t_mm.rotational.condition_number
+    );
+    let _ = writeln!(
+        report,
+        "\nThe printed numbers are not reproducible as stated (SPEC E5); no lengths were tuned. Full matrices, directions and singular values: `summary.json`. Figure: `fig_manipulability_ellipsoids.svg`."
+    );
+    write_atomic(&dir.join("report.md"), report.as_bytes())?;
+    Ok(Experiment {
+        name: "manipulability".into(),
+        claims,
+        summary,
+    })
+}

@@ -1,0 +1,430 @@
+//! Experiment `workspace` (SPEC E6, E7, §2.15): the single-module workspace and its shape
+//! progression (Fig. 18, against a classic 1-DOF link), one 3-DOF module against one JPL 2-DOF
+//! link (Fig. 19), and the proposed 7-DOF arm against the JPL-type serpentine arm: volumes with
+//! the convergence rule, the three projections (Fig. 20) and the axisymmetry IoU.
+
+use crate::figures::{GridPanel, grid_panels};
+use crate::output::{write_atomic, write_json};
+use crate::reproduce::{Claim, Experiment};
+use glam::DVec3;
+use modex_kinematics::analysis::workspace::{
+    Occupancy, Plane, VolumeEstimate, projection, rotated_iou, sample_tool_positions,
+    volume_with_convergence,
+};
+use modex_kinematics::module::defaults;
+use modex_kinematics::{Model, RobotDescription, tool_pose};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde_json::{Value, json};
+use std::collections::HashSet;
+use std::f64::consts::PI;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// Seed of every sample of this experiment.
+pub const SEED: u64 = 0;
+/// Samples of the 7-DOF arms (E7).
+pub const ARM_SAMPLES: usize = 1_000_000;
+/// Samples of the single-module volume (E6, SPEC check 47).
+pub const MODULE_SAMPLES: usize = 400_000;
+/// Points drawn per figure cloud (a uniform prefix of the seeded samples).
+pub const FIGURE_POINTS: usize = 20_000;
+/// Voxel edge of the arm volumes (m).
+pub const ARM_VOXEL: f64 = 0.005;
+/// Voxel edge of the module volumes (m).
+pub const MODULE_VOXEL: f64 = 0.001;
+/// Pixel edge of the projected areas (m), SPEC E7.
+pub const AREA_PIXEL: f64 = 0.001;
+/// Pixel edge of the figures (m): 2 mm, where SPEC E7 draws 1 mm, because a 1 mm image of
+/// 10⁶ samples is mostly sampling holes and its SVG runs to tens of MB.
+pub const FIGURE_PIXEL: f64 = 0.002;
+/// Pixel edge of the IoU metric (m).
+pub const IOU_PIXEL: f64 = 0.005;
+/// Rotation angles of the axisymmetry metric (deg).
+pub const IOU_ANGLES_DEG: [f64; 3] = [15.0, 30.0, 45.0];
+
+fn single_module(r: f64) -> Result<Model, String> {
+    Model::from_description(&RobotDescription {
+        name: format!("module-r{}mm", (r * 1000.0).round()),
+        base_translation: [0.0; 3],
+        base_rpy: [0.0; 3],
+        gravity: [0.0, 0.0, -9.81],
+        modules: vec![defaults::extendable3([0.09, 0.09, r], [0.35, 0.30, 0.10])],
+    })
+    .map_err(|e| e.to_string())
+}
+
+fn single_jpl_link() -> Result<Model, String> {
+    Model::from_description(&RobotDescription {
+        name: "jpl-link".into(),
+        base_translation: [0.0; 3],
+        base_rpy: [0.0; 3],
+        gravity: [0.0, 0.0, -9.81],
+        modules: vec![defaults::serpentine2(0.3)],
+    })
+    .map_err(|e| e.to_string())
+}
+
+/// Tool positions with only the joints in `free` sampled (seeded, stream `stream`); the others
+/// at 0 (their lower limit when 0 is outside the range).
+fn sample_subset(
+    model: &Model,
+    free: &[bool],
+    samples: usize,
+    stream: u64,
+) -> Result<Vec<DVec3>, String> {
+    let mut rng = ChaCha8Rng::seed_from_u64(SEED);
+    rng.set_stream(stream);
+    let fixed: Vec<f64> = model
+        .joints
+        .iter()
+        .map(|j| {
+            if j.limits.is_continuous() {
+                0.5
+            } else {
+                ((0.0 - j.limits.lower) / (j.limits.upper - j.limits.lower)).clamp(0.0, 1.0)
+            }
+        })
+        .collect();
+    (0..samples)
+        .map(|_| {
+            let u: Vec<f64> = free
+                .iter()
+                .zip(&fixed)
+                .map(|(&f, &u0)| if f { rng.random::<f64>() } else { u0 })
+                .collect();
+            let q = model.configuration_from_unit(&u);
+            tool_pose(model, &q)
+                .map(|g| g.translation)
+                .map_err(|e| e.to_string())
+        })
+        .collect()
+}
+
+/// A point cloud drawn as its occupancy image at [`FIGURE_PIXEL`].
+fn cloud(title: &str, points: &[DVec3], plane: Plane) -> Result<GridPanel, String> {
+    let occ = projection(points, plane, FIGURE_PIXEL).map_err(|e| e.to_string())?;
+    Ok(grid(title, &occ))
+}
+
+fn grid(title: &str, occ: &Occupancy) -> GridPanel {
+    let axis = ["x (mm)", "y (mm)", "z (mm)"];
+    let [a, b] = occ.plane.axes();
+    GridPanel {
+        title: title.into(),
+        x_label: axis[a].into(),
+        y_label: axis[b].into(),
+        origin: (
+            1000.0 * occ.origin[0] as f64 * occ.pixel,
+            1000.0 * occ.origin[1] as f64 * occ.pixel,
+        ),
+        cell: 1000.0 * occ.pixel,
+        width: occ.width,
+        cells: occ.cells.iter().map(|&c| c.then_some(0)).collect(),
+        legend: vec!["reachable".into()],
+    }
+}
+
+/// IoU of the y–z occupancy and its mirror image y → −y (the "generally symmetric" y–z claim).
+fn mirror_iou_yz(points: &[DVec3], pixel: f64) -> f64 {
+    let key = |p: &DVec3| ((p.y / pixel).floor() as i64, (p.z / pixel).floor() as i64);
+    let a: HashSet<(i64, i64)> = points.iter().map(key).collect();
+    // Cell k covers [k·h, (k+1)·h); its mirror covers (−(k+1)·h, −k·h], i.e. cell −k−1.
+    let b: HashSet<(i64, i64)> = a.iter().map(|&(y, z)| (-y - 1, z)).collect();
+    let inter = a.intersection(&b).count();
+    let union = a.len() + b.len() - inter;
+    if union == 0 {
+        1.0
+    } else {
+        inter as f64 / union as f64
+    }
+}
+
+fn estimate_json(v: &VolumeEstimate) -> Value {
+    json!({
+        "samples": v.samples, "voxel_m": v.voxel, "volume_cm3": v.volume * 1e6,
+        "volume_2n_cm3": v.volume_double_samples * 1e6, "volume_half_voxel_cm3": v.volume_half_voxel * 1e6,
+        "relative_change_samples": v.relative_change_samples, "relative_change_voxel": v.relative_change_voxel,
+        "converged": v.converged,
+    })
+}
+
+struct ArmResult {
+    name: String,
+    volume: VolumeEstimate,
+    iou: Vec<f64>,
+    areas: [f64; 3],
+    mirror_yz: f64,
+    projections: Vec<Occupancy>,
+}
+
+fn arm(name: &str, model: &Model) -> Result<ArmResult, String> {
+    let e = |x: modex_kinematics::KinematicsError| x.to_string();
+    let volume = volume_with_convergence(model, ARM_SAMPLES, ARM_VOXEL, SEED).map_err(e)?;
+    let points = sample_tool_positions(model, ARM_SAMPLES, SEED).map_err(e)?;
+    let iou = IOU_ANGLES_DEG
+        .iter()
+        .map(|d| rotated_iou(&points, IOU_PIXEL, d.to_radians()))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(e)?;
+    let planes = [Plane::Xy, Plane::Xz, Plane::Yz];
+    let mut areas = [0.0; 3];
+    for (area, &p) in areas.iter_mut().zip(&planes) {
+        *area = projection(&points, p, AREA_PIXEL).map_err(e)?.area();
+    }
+    let projections = planes
+        .iter()
+        .map(|&p| projection(&points, p, FIGURE_PIXEL))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(e)?;
+    Ok(ArmResult {
+        name: name.into(),
+        volume,
+        iou,
+        areas,
+        mirror_yz: mirror_iou_yz(&points, IOU_PIXEL),
+        projections,
+    })
+}
+
+/// Runs E6 and E7; `model` is the proposed 7-DOF arm.
+pub fn run(model: &Model, dir: &Path) -> Result<Experiment, String> {
+    let e = |x: modex_kinematics::KinematicsError| x.to_string();
+    // E6: one module, r = 40 mm and 180 mm; stroke, roll and pitch from the defaults.
+    let module40 = single_module(0.040)?;
+    let module180 = single_module(0.180)?;
+    let rigid = crate::robots::model("rigid-1dof")?;
+    let pitch_only = sample_subset(&module180, &[false, false, true], FIGURE_POINTS, 1)?;
+    let shell = sample_subset(&module180, &[false, true, true], FIGURE_POINTS, 2)?;
+    let solid = sample_subset(&module180, &[true, true, true], FIGURE_POINTS, 3)?;
+    let one_dof = sample_subset(&rigid, &[true], FIGURE_POINTS, 4)?;
+    // Shape checks: the arc and the shell lie on the sphere of radius r about the pitch axis
+    // point; the cap's polar angle stays within the ±45° pitch limit.
+    let pitch_point = DVec3::new(0.0, 0.0, 0.18);
+    let sphere_residual = pitch_only
+        .iter()
+        .chain(&shell)
+        .map(|p| ((*p - pitch_point).length() - 0.18).abs())
+        .fold(0.0, f64::max);
+    let arc_off_plane = pitch_only.iter().map(|p| p.y.abs()).fold(0.0, f64::max);
+    let cap_angle = shell
+        .iter()
+        .map(|p| {
+            let d = *p - pitch_point;
+            (d.z / d.length()).clamp(-1.0, 1.0).acos().to_degrees()
+        })
+        .fold(0.0, f64::max);
+    let stroke = defaults::STROKE;
+    let v40 = volume_with_convergence(&module40, MODULE_SAMPLES, MODULE_VOXEL, SEED).map_err(e)?;
+    let v180 = volume_with_convergence(&module180, ARM_SAMPLES, 0.002, SEED).map_err(e)?;
+    let analytic = |r: f64| 0.5 * PI * r * r * stroke;
+    grid_panels(
+        &dir.join("fig18_module_workspace.svg"),
+        "Fig. 18: 1-DOF link vs 3-DOF link (r = 180 mm, stroke 30 mm, pitch ±45°)",
+        &[
+            cloud("(a) 1-DOF link: pitch only (arc)", &one_dof, Plane::Xz)?,
+            cloud("(a') 3-DOF link, pitch only", &pitch_only, Plane::Xz)?,
+            cloud("(b) pitch + roll: spherical cap", &shell, Plane::Xz)?,
+            cloud("(c) all three: solid", &solid, Plane::Xz)?,
+            cloud("(b) top view", &shell, Plane::Xy)?,
+            cloud("(c) top view", &solid, Plane::Xy)?,
+        ],
+        3,
+    )?;
+    // Fig. 19: one 3-DOF module against one JPL 2-DOF link (both r = 180 mm).
+    let jpl_link = single_jpl_link()?;
+    let jpl_cloud = sample_subset(&jpl_link, &[true, true], FIGURE_POINTS, 5)?;
+    grid_panels(
+        &dir.join("fig19_module_vs_jpl_link.svg"),
+        "Fig. 19: 3-DOF module (symmetric) vs JPL 2-DOF link (asymmetric), r = 180 mm",
+        &[
+            cloud("3-DOF module, top view", &solid, Plane::Xy)?,
+            cloud("JPL 2-DOF link, top view", &jpl_cloud, Plane::Xy)?,
+            cloud("3-DOF module, x-z", &solid, Plane::Xz)?,
+            cloud("JPL 2-DOF link, x-z", &jpl_cloud, Plane::Xz)?,
+        ],
+        2,
+    )?;
+    let module_iou = rotated_iou(&solid, IOU_PIXEL, 45f64.to_radians()).map_err(e)?;
+    let jpl_link_iou = rotated_iou(&jpl_cloud, IOU_PIXEL, 45f64.to_radians()).map_err(e)?;
+
+    // E7: the two 7-DOF arms.
+    let jpl = crate::robots::model("jpl-serpentine")?;
+    let ours = arm("proposed", model)?;
+    let theirs = arm("jpl-serpentine", &jpl)?;
+    let planes = ["x-y", "x-z", "y-z"];
+    let mut panels = Vec::new();
+    for (k, p) in planes.iter().enumerate() {
+        panels.push(grid(
+            &format!("({}) JPL serpentine, {p}", ["a", "b", "c"][k]),
+            &theirs.projections[k],
+        ));
+    }
+    for (k, p) in planes.iter().enumerate() {
+        panels.push(grid(
+            &format!("({}) proposed arm, {p}", ["d", "e", "f"][k]),
+            &ours.projections[k],
+        ));
+    }
+    grid_panels(
+        &dir.join("fig20_projections.svg"),
+        "Fig. 20: workspace projections (N = 1e6, 2 mm pixels)",
+        &panels,
+        3,
+    )?;
+    let mut csv = String::from(
+        "arm,volume_cm3,volume_2n_cm3,volume_half_voxel_cm3,converged,iou_15,iou_30,iou_45,area_xy_cm2,area_xz_cm2,area_yz_cm2,mirror_iou_yz\n",
+    );
+    for a in [&ours, &theirs] {
+        let _ = writeln!(
+            csv,
+            "{},{:.3},{:.3},{:.3},{},{:.5},{:.5},{:.5},{:.3},{:.3},{:.3},{:.5}",
+            a.name,
+            a.volume.volume * 1e6,
+            a.volume.volume_double_samples * 1e6,
+            a.volume.volume_half_voxel * 1e6,
+            a.volume.converged,
+            a.iou[0],
+            a.iou[1],
+            a.iou[2],
+            a.areas[0] * 1e4,
+            a.areas[1] * 1e4,
+            a.areas[2] * 1e4,
+            a.mirror_yz
+        );
+    }
+    write_atomic(&dir.join("arms.csv"), csv.as_bytes())?;
+
+    let rel = |v: f64, a: f64| (v - a) / a;
+    let claims = vec![
+        Claim::new(
+            "E6-shapes",
+            "one module's workspace progresses arc (pitch) → hemispherical shell (pitch + roll) → cylinder-like solid (all three) (Fig. 18)",
+            "reproduced under stated assumptions",
+            format!(
+                "arc and shell lie on the r = 180 mm sphere to {sphere_residual:.1e} m, the arc in the x-z plane to {arc_off_plane:.1e} m; the shell is a cap of half-angle {cap_angle:.2}° (not a full hemisphere); the solid is the cap swept along the 30 mm stroke"
+            ),
+        ),
+        Claim::new(
+            "E6-volume",
+            "module workspace volume 0.5πr²·stroke (closed form W(1), Reading G)",
+            "reproduced",
+            format!(
+                "r = 40 mm: {:.2} cm³ (1 mm voxels, N = {}) vs {:.2} cm³ ({:+.1} %); r = 180 mm: {:.0} cm³ (2 mm voxels, N = {}) vs {:.0} cm³ ({:+.1} %)",
+                v40.volume * 1e6,
+                v40.samples,
+                analytic(0.04) * 1e6,
+                100.0 * rel(v40.volume, analytic(0.04)),
+                v180.volume * 1e6,
+                v180.samples,
+                analytic(0.18) * 1e6,
+                100.0 * rel(v180.volume, analytic(0.18))
+            ),
+        ),
+        Claim::new(
+            "E7-symmetric-module",
+            "the 3-DOF module's workspace is symmetric about its axis, a JPL 2-DOF link's is not (Fig. 19)",
+            "reproduced",
+            format!(
+                "x-y IoU under a 45° rotation (5 mm pixels): module {module_iou:.3}, JPL link {jpl_link_iou:.3}"
+            ),
+        ),
+        Claim::new(
+            "E7-smaller",
+            "the proposed arm's workspace is smaller than the JPL serpentine arm's",
+            "reproduced",
+            format!(
+                "{:.0} cm³ vs {:.0} cm³ (5 mm voxels, N = {ARM_SAMPLES}; converged: {} / {}; the JPL volume still grows with N: {:.0} at 2N)",
+                ours.volume.volume * 1e6,
+                theirs.volume.volume * 1e6,
+                ours.volume.converged,
+                theirs.volume.converged,
+                theirs.volume.volume_double_samples * 1e6
+            ),
+        ),
+        Claim::new(
+            "E7-xy",
+            "the x-y projections are similar and elliptic, but only the proposed one is fully symmetric about z",
+            "reproduced under stated assumptions",
+            format!(
+                "IoU at 15/30/45°: proposed {:.3}/{:.3}/{:.3}, JPL {:.3}/{:.3}/{:.3}; the proposed projection is a disc (exactly axisymmetric: ξ2 rotates about z0), so 'elliptic' can only describe the JPL one; x-y areas {:.0} vs {:.0} cm²",
+                ours.iou[0],
+                ours.iou[1],
+                ours.iou[2],
+                theirs.iou[0],
+                theirs.iou[1],
+                theirs.iou[2],
+                ours.areas[0] * 1e4,
+                theirs.areas[0] * 1e4
+            ),
+        ),
+        Claim::new(
+            "E7-yz",
+            "the proposed y-z projection is smaller but generally symmetric",
+            "reproduced",
+            format!(
+                "y-z areas {:.0} vs {:.0} cm²; mirror IoU (y → −y, 5 mm pixels) proposed {:.3}, JPL {:.3}",
+                ours.areas[2] * 1e4,
+                theirs.areas[2] * 1e4,
+                ours.mirror_yz,
+                theirs.mirror_yz
+            ),
+        ),
+    ];
+    let arm_json = |a: &ArmResult| {
+        json!({
+            "volume": estimate_json(&a.volume), "iou_angles_deg": IOU_ANGLES_DEG, "iou": a.iou,
+            "projected_area_cm2": {"xy": a.areas[0] * 1e4, "xz": a.areas[1] * 1e4, "yz": a.areas[2] * 1e4},
+            "mirror_iou_yz": a.mirror_yz,
+        })
+    };
+    let summary = json!({
+        "experiment": "workspace",
+        "seed": SEED,
+        "module": {
+            "r40": {"volume": estimate_json(&v40), "analytic_cm3": analytic(0.04) * 1e6},
+            "r180": {"volume": estimate_json(&v180), "analytic_cm3": analytic(0.18) * 1e6},
+            "sphere_residual_m": sphere_residual, "arc_off_plane_m": arc_off_plane, "cap_half_angle_deg": cap_angle,
+            "iou45_module": module_iou, "iou45_jpl_link": jpl_link_iou,
+        },
+        "proposed": arm_json(&ours),
+        "jpl": arm_json(&theirs),
+        "settings": {"arm_samples": ARM_SAMPLES, "arm_voxel_m": ARM_VOXEL, "figure_pixel_m": FIGURE_PIXEL, "area_pixel_m": AREA_PIXEL, "iou_pixel_m": IOU_PIXEL},
+        "claims": claims.iter().map(Claim::to_json).collect::<Vec<_>>(),
+    });
+    write_json(&dir.join("summary.json"), &summary)?;
+    let mut report = String::from(
+        "# E6–E7 — workspaces (Figs. 18–20)\n\n| arm | volume (cm³, N) | at 2N | at h/2 | converged | IoU 15/30/45° | areas xy/xz/yz (cm²) |\n|---|---|---|---|---|---|---|\n",
+    );
+    for a in [&ours, &theirs] {
+        let _ = writeln!(
+            report,
+            "| {} | {:.0} | {:.0} | {:.0} | {} | {:.3}/{:.3}/{:.3} | {:.0}/{:.0}/{:.0} |",
+            a.name,
+            a.volume.volume * 1e6,
+            a.volume.volume_double_samples * 1e6,
+            a.volume.volume_half_voxel * 1e6,
+            a.volume.converged,
+            a.iou[0],
+            a.iou[1],
+            a.iou[2],
+            a.areas[0] * 1e4,
+            a.areas[1] * 1e4,
+            a.areas[2] * 1e4
+        );
+    }
+    let _ = writeln!(
+        report,
+        "\nSingle module (stroke 30 mm): r = 40 mm {:.2} cm³ vs analytic {:.2}; r = 180 mm {:.0} vs {:.0}.\nFigures: `fig18_module_workspace.svg`, `fig19_module_vs_jpl_link.svg`, `fig20_projections.svg`.",
+        v40.volume * 1e6,
+        analytic(0.04) * 1e6,
+        v180.volume * 1e6,
+        analytic(0.18) * 1e6
+    );
+    write_atomic(&dir.join("report.md"), report.as_bytes())?;
+    Ok(Experiment {
+        name: "workspace".into(),
+        claims,
+        summary,
+    })
+}
