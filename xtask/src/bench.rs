@@ -132,6 +132,13 @@ fn run_criterion(root: &Path, quick: bool) -> Result<(), String> {
             "crates/kinematics/benches/kinematics.rs",
         ),
         ("modex-dynamics", "crates/dynamics/benches/dynamics.rs"),
+        ("modex-design-opt", "crates/design-opt/benches/design.rs"),
+        (
+            "modex-redundancy",
+            "crates/redundancy/benches/redundancy.rs",
+        ),
+        ("modex-planner", "crates/planner/benches/planner.rs"),
+        ("modex-control", "crates/control/benches/control.rs"),
     ] {
         if root.join(bench).exists() {
             let name = Path::new(bench)

@@ -76,5 +76,24 @@ fn bench_batch(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_fk, bench_batch);
+/// Issue target: ≥ 20 M sampled tool positions per second on 2 cores, so a converged
+/// 10⁷-sample volume (N and 2N, two voxel sizes) takes about a second.
+fn bench_workspace(c: &mut Criterion) {
+    use modex_kinematics::analysis::workspace::{sample_tool_positions, voxel_volume};
+    let model = Model::from_description(&defaults::dissertation_7dof()).unwrap();
+    let count = 1 << 20;
+    let mut g = c.benchmark_group("workspace");
+    g.throughput(Throughput::Elements(count as u64));
+    g.sample_size(20);
+    g.bench_function("sample_tool_positions_7dof_1M", |b| {
+        b.iter(|| sample_tool_positions(&model, black_box(count), 0).unwrap())
+    });
+    let points = sample_tool_positions(&model, count, 0).unwrap();
+    g.bench_function("voxel_volume_5mm_1M", |b| {
+        b.iter(|| voxel_volume(black_box(&points), 0.005).unwrap())
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench_fk, bench_batch, bench_workspace);
 criterion_main!(benches);

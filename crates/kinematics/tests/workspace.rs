@@ -8,7 +8,7 @@ use modex_kinematics::analysis::workspace::{
 };
 use modex_kinematics::module::defaults;
 use modex_kinematics::{Model, RobotDescription, dissertation_7dof, tool_pose};
-use rand::{RngExt, SeedableRng};
+use rand::{Rng, RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::f64::consts::{FRAC_PI_4, PI};
 
@@ -48,6 +48,14 @@ fn sampling_is_deterministic_and_independent_of_threads() {
         in_pool(2, || sample_tool_positions(&m, n, 7).unwrap())
     );
     assert_eq!(in_pool(1, || sample_tool_positions(&m, n, 7).unwrap()), a);
+    // …and so are the volumes built on them, bit for bit.
+    let volume = |threads| {
+        in_pool(threads, || {
+            let v = volume_with_convergence(&m, n, 0.005, 7).unwrap();
+            [v.volume, v.volume_double_samples, v.volume_half_voxel].map(f64::to_bits)
+        })
+    };
+    assert_eq!(volume(1), volume(2));
     let double = sample_tool_positions(&m, 2 * n, 7).unwrap();
     assert_eq!(&double[..n], &a[..]);
     assert_ne!(sample_tool_positions(&m, n, 8).unwrap(), a);
@@ -56,8 +64,9 @@ fn sampling_is_deterministic_and_independent_of_threads() {
 
 #[test]
 fn samples_follow_the_documented_stream_layout() {
-    // An independent re-implementation of the contract: chunk c ↦ stream c, u in sample then
-    // joint order, mapped by Model::configuration_from_unit, evaluated by tool_pose.
+    // An independent re-implementation of the contract: chunk c ↦ stream c, one 32-bit word per
+    // joint in sample then joint order, u = w·2⁻³², mapped by Model::configuration_from_unit,
+    // evaluated by tool_pose.
     let m = dissertation_7dof();
     let n = CHUNK + 300;
     let seed = 42;
@@ -67,7 +76,9 @@ fn samples_follow_the_documented_stream_layout() {
         rng.set_stream(c as u64);
         let rows = (n - c * CHUNK).min(CHUNK);
         for r in 0..rows {
-            let u: Vec<f64> = (0..m.nq()).map(|_| rng.random::<f64>()).collect();
+            let u: Vec<f64> = (0..m.nq())
+                .map(|_| f64::from(rng.next_u32()) / 4_294_967_296.0)
+                .collect();
             let q = m.configuration_from_unit(&u);
             let i = c * CHUNK + r;
             // Every row of the short chunk, a sample of the full one.
@@ -151,7 +162,9 @@ fn spec_check_48_roll_two_rotates_the_tool_about_z() {
     let m = dissertation_7dof();
     let mut rng = ChaCha8Rng::seed_from_u64(3);
     for _ in 0..2000 {
-        let u: Vec<f64> = (0..m.nq()).map(|_| rng.random::<f64>()).collect();
+        let u: Vec<f64> = (0..m.nq())
+            .map(|_| f64::from(rng.next_u32()) / 4_294_967_296.0)
+            .collect();
         let q = m.configuration_from_unit(&u);
         let phi = -PI + 2.0 * PI * rng.random::<f64>();
         let p = tool_pose(&m, &q).unwrap().translation;

@@ -3,8 +3,9 @@
 //! 2-D occupancy projections and the axisymmetry IoU.
 //!
 //! Determinism (DESIGN §9): samples are split into chunks of [`CHUNK`]; chunk `c` draws from
-//! `ChaCha8Rng::seed_from_u64(seed)` with `set_stream(c)`, its unit fractions in sample order
-//! then joint order. The positions depend on `(seed, samples)` only, never on the thread
+//! `ChaCha8Rng::seed_from_u64(seed)` with `set_stream(c)`, one 32-bit word per joint in sample
+//! order then joint order, each mapped to the unit fraction u = w·2⁻³² ∈ [0, 1) (a resolution of
+//! 1.5·10⁻⁹ rad on a full turn: plenty, at half the generator cost of 53-bit draws). The positions depend on `(seed, samples)` only, never on the thread
 //! count, and a longer run extends a shorter one: the first N of 2N samples are the N samples.
 
 use crate::error::KinematicsError;
@@ -66,18 +67,17 @@ pub fn sample_tool_positions(
         .try_for_each(|(c, chunk)| {
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
             rng.set_stream(c as u64);
-            let mut words = vec![0u64; BLOCK * n];
+            let mut words = vec![0u32; BLOCK * n];
             let mut qs = vec![0.0; BLOCK * n];
             for block in chunk.chunks_mut(BLOCK) {
                 let (words, qs) = (&mut words[..block.len() * n], &mut qs[..block.len() * n]);
-                // A bulk fill yields the same words as successive `next_u64` calls (the
-                // stream is consumed in whole u64s from its start) at twice the speed.
+                // A bulk fill yields the same words as successive `next_u32` calls, faster.
                 rng.fill(words);
                 for (qs, words) in qs.chunks_mut(period).zip(words.chunks(period)) {
                     for (((q, &w), &offset), &span) in
                         qs.iter_mut().zip(words).zip(&offsets).zip(&spans)
                     {
-                        *q = offset + span * unit_f64(w);
+                        *q = offset + span * unit_fraction(w);
                     }
                 }
                 tool_positions(model, qs, block)?;
@@ -87,12 +87,12 @@ pub fn sample_tool_positions(
     Ok(out)
 }
 
-/// `rng.random::<f64>()` of the word `w`, bit for bit: the top 53 bits scaled into [0, 1).
+/// The unit fraction of a sample word: w·2⁻³² ∈ [0, 1), exact.
 #[inline(always)]
-fn unit_f64(w: u64) -> f64 {
-    const SCALE: f64 = 1.0 / (1u64 << 53) as f64;
-    // Through i64 (exact: 53 bits): one conversion instruction, where u64 → f64 is a sequence.
-    SCALE * ((w >> 11) as i64) as f64
+fn unit_fraction(w: u32) -> f64 {
+    const SCALE: f64 = 1.0 / (1u64 << 32) as f64;
+    // Through i64: one conversion instruction, where u32 → f64 may be a sequence.
+    SCALE * (i64::from(w) as f64)
 }
 
 /// Reachable volume estimate: occupied cubic voxels of edge `voxel` × voxel³. Voxel indices are
