@@ -1,0 +1,69 @@
+//! The error type of modex-sim.
+
+use modex_dynamics::DynamicsError;
+use modex_kinematics::KinematicsError;
+
+/// What can go wrong setting up or running a simulation. A run that diverges is not an error
+/// of the caller: it is reported through [`crate::guard::Divergence`].
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum SimError {
+    /// A vector has the wrong length.
+    #[error("{what} has {got} entries, expected {expected}")]
+    DimensionMismatch {
+        /// Which input.
+        what: &'static str,
+        /// Expected length.
+        expected: usize,
+        /// Actual length.
+        got: usize,
+    },
+    /// An input value is outside its allowed range.
+    #[error("{field} = {value:?} is invalid: {allowed}")]
+    InvalidParameter {
+        /// The offending field.
+        field: String,
+        /// Its value.
+        value: f64,
+        /// The allowed range.
+        allowed: &'static str,
+    },
+    /// The dynamics rejected an input.
+    #[error(transparent)]
+    Dynamics(#[from] DynamicsError),
+    /// The kinematics rejected an input.
+    #[error(transparent)]
+    Kinematics(#[from] KinematicsError),
+}
+
+/// Checks that `x` has `n` finite entries.
+pub(crate) fn check_vector(what: &'static str, x: &[f64], n: usize) -> Result<(), SimError> {
+    if x.len() != n {
+        return Err(SimError::DimensionMismatch {
+            what,
+            expected: n,
+            got: x.len(),
+        });
+    }
+    if let Some((i, &v)) = x.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        return Err(SimError::InvalidParameter {
+            field: format!("{what}[{i}]"),
+            value: v,
+            allowed: "a finite number",
+        });
+    }
+    Ok(())
+}
+
+/// Checks that a step size is positive and finite.
+pub(crate) fn check_step(field: &str, h: f64) -> Result<(), SimError> {
+    if h > 0.0 && h.is_finite() {
+        Ok(())
+    } else {
+        Err(SimError::InvalidParameter {
+            field: field.into(),
+            value: h,
+            allowed: "a positive, finite step (s)",
+        })
+    }
+}

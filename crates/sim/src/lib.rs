@@ -1,0 +1,14 @@
+#![doc = include_str!("../README.md")]
+
+pub mod adaptive;
+pub mod disturbance;
+pub mod error;
+pub mod guard;
+pub mod metrics;
+pub mod plant;
+
+pub use adaptive::{AdaptiveOptions, AdaptiveReport, AdaptiveStatus, integrate_adaptive};
+pub use disturbance::{CaseStudyDisturbance, Disturbance, NoDisturbance, SingleLinkDisturbance};
+pub use error::SimError;
+pub use guard::{Divergence, DivergenceGuard, preflight_step_check};
+pub use plant::{Integrator, Plant, PlantState};
