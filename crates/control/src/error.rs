@@ -1,0 +1,76 @@
+//! The error type of modex-control.
+
+/// Everything that can go wrong in modex-control. Every variant names what was wrong, the value
+/// and what is allowed. Non-convergence of a closed loop is not an error: a diverging run shows
+/// up in the logged outputs (and, for non-finite torques, as [`ControlError::NotFinite`]).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ControlError {
+    /// A controller or monitor parameter is out of its allowed range.
+    #[error("parameter `{field}` = {value:?}: must be {allowed}")]
+    InvalidParameter {
+        /// Path of the parameter, e.g. `sliding_slope[2]` or `belbic.amygdala_rate`.
+        field: String,
+        /// The offending value (full precision).
+        value: f64,
+        /// The allowed range.
+        allowed: &'static str,
+    },
+    /// A per-joint parameter vector has the wrong length.
+    #[error("parameter `{field}` has {got} entries, expected one per joint ({expected})")]
+    ParameterLength {
+        /// Which parameter.
+        field: &'static str,
+        /// The number of joints.
+        expected: usize,
+        /// The given length.
+        got: usize,
+    },
+    /// An input vector has the wrong length.
+    #[error("{what} has {got} entries, expected {expected}")]
+    DimensionMismatch {
+        /// Which input.
+        what: &'static str,
+        /// The required length.
+        expected: usize,
+        /// The given length.
+        got: usize,
+    },
+    /// An input or computed value is NaN or infinite.
+    #[error("{what}[{index}] = {value:?} is not finite")]
+    NotFinite {
+        /// Which quantity (`q`, `qd_desired`, `tau`, …).
+        what: &'static str,
+        /// Joint index.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+    /// The sample time is not a positive finite number.
+    #[error("sample_time = {value:?}: must be a finite number > 0 s")]
+    InvalidSampleTime {
+        /// The value.
+        value: f64,
+    },
+    /// Parameters or a saved state of one control law were given to a controller of another.
+    #[error("{what} of `{got}` given to a `{expected}` controller")]
+    LawMismatch {
+        /// `"parameters"` or `"state"`.
+        what: &'static str,
+        /// The controller's law.
+        expected: &'static str,
+        /// The law the parameters or state belong to.
+        got: &'static str,
+    },
+    /// A saved state does not fit the controller (vector lengths, value ranges).
+    #[error("saved state `{field}`: {problem}")]
+    InvalidState {
+        /// Which state field.
+        field: &'static str,
+        /// What is wrong.
+        problem: String,
+    },
+    /// The nominal model terms could not be evaluated.
+    #[error(transparent)]
+    Dynamics(#[from] modex_dynamics::DynamicsError),
+}
