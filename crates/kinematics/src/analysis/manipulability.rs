@@ -32,9 +32,13 @@ impl LengthUnit {
     }
 }
 
-/// Yoshikawa's manipulability w = √det(J Jᵀ) of an unscaled 6×n Jacobian (0 when singular).
+/// Yoshikawa's manipulability w = √det(J Jᵀ) of an unscaled 6×n Jacobian (0 when singular,
+/// and exactly 0 with fewer than 6 columns, where the determinant would be rounding noise).
 #[must_use]
 pub fn yoshikawa(jacobian: &[Twist]) -> f64 {
+    if jacobian.len() < 6 {
+        return 0.0;
+    }
     let mut m = Mat6::ZERO;
     for c in jacobian {
         let v = c.to_vec6();
