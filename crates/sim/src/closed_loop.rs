@@ -1,0 +1,336 @@
+//! The closed loop: reference → controller (nominal model, sample-and-hold at its own rate)
+//! → plant (true model, sub-stepped) with disturbances, the divergence guard after every plant
+//! step, streaming tracking/chattering metrics and a decimated log.
+
+use crate::disturbance::Disturbance;
+use crate::error::{SimError, check_step};
+use crate::guard::{Divergence, DivergenceGuard};
+use crate::metrics;
+use crate::plant::{Integrator, Plant};
+use crate::reference::JointReference;
+use modex_control::{ControlInput, Controller};
+use serde::{Deserialize, Serialize};
+
+/// Rates, duration and what to record.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LoopOptions {
+    /// Plant integration step h (s).
+    pub step: f64,
+    /// Plant steps per control sample (T_s = `substeps`·h); 1 = "continuous-time" control.
+    pub substeps: usize,
+    /// Simulated duration (s).
+    pub duration: f64,
+    /// The plant integrator.
+    pub integrator: Integrator,
+    /// Divergence limits.
+    pub guard: DivergenceGuard,
+    /// Log every this many control samples (0 = no log).
+    pub log_every: usize,
+    /// Cycle length for the per-cycle metrics (s), e.g. the reference period.
+    pub cycle: Option<f64>,
+    /// Keep the robust input at every control sample (for the power spectrum).
+    pub keep_robust_series: bool,
+}
+
+impl LoopOptions {
+    /// SPEC E8/E9 defaults: h = 10⁻⁵ s, controller every step, semi-implicit Euler.
+    #[must_use]
+    pub fn continuous(duration: f64) -> Self {
+        Self {
+            step: 1e-5,
+            substeps: 1,
+            duration,
+            integrator: Integrator::SemiImplicitEuler,
+            guard: DivergenceGuard::default(),
+            log_every: 100,
+            cycle: None,
+            keep_robust_series: false,
+        }
+    }
+
+    /// The control period T_s (s).
+    #[must_use]
+    pub fn control_period(&self) -> f64 {
+        self.step * self.substeps as f64
+    }
+}
+
+/// One logged control sample.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LogRow {
+    /// Time (s).
+    pub time: f64,
+    /// Measured q.
+    pub q: Vec<f64>,
+    /// Reference q_d.
+    pub q_desired: Vec<f64>,
+    /// Sliding variable s.
+    pub sliding: Vec<f64>,
+    /// Control input u.
+    pub tau: Vec<f64>,
+    /// Robust part (u_r for SMC, u_p for BELBIC-SMC).
+    pub robust: Vec<f64>,
+    /// Disturbance τ_d.
+    pub disturbance: Vec<f64>,
+}
+
+/// Per-joint metrics of a run (SPEC E8 "Measured").
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct JointMetrics {
+    /// RMS tracking error over the run.
+    pub rms_error: f64,
+    /// Largest |e|.
+    pub max_error: f64,
+    /// RMS error per cycle (complete cycles only).
+    pub cycle_rms_error: Vec<f64>,
+    /// Largest |e| per cycle.
+    pub cycle_max_error: Vec<f64>,
+    /// Largest |s| per cycle.
+    pub cycle_max_sliding: Vec<f64>,
+    /// Total variation of the robust input per second.
+    pub robust_tv_rate: f64,
+    /// Sign changes of the robust input per second.
+    pub robust_sign_changes_rate: f64,
+    /// Fraction of the robust input's power above 50 Hz (when the series was kept).
+    pub robust_power_above_50hz: Option<f64>,
+    /// RMS of the control input.
+    pub effort_rms: f64,
+}
+
+/// How a run ended.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum RunStatus {
+    /// The duration was simulated.
+    Completed,
+    /// The guard stopped the run.
+    Diverged(Divergence),
+}
+
+/// The outcome of [`run_closed_loop`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunReport {
+    /// Completed or diverged (never both).
+    pub status: RunStatus,
+    /// Plant steps taken.
+    pub steps: u64,
+    /// Control samples taken.
+    pub samples: u64,
+    /// Simulated time reached (s).
+    pub time: f64,
+    /// Per-joint metrics over the simulated time.
+    pub joints: Vec<JointMetrics>,
+    /// The decimated log.
+    pub log: Vec<LogRow>,
+    /// The robust input at every control sample, per joint (when kept).
+    pub robust_series: Vec<Vec<f64>>,
+}
+
+impl RunReport {
+    /// Whether the run completed.
+    #[must_use]
+    pub fn completed(&self) -> bool {
+        matches!(self.status, RunStatus::Completed)
+    }
+}
+
+#[derive(Clone, Default)]
+struct Accumulator {
+    sum_sq: f64,
+    max: f64,
+    cycle_sum_sq: f64,
+    cycle_max: f64,
+    cycle_max_s: f64,
+    cycle_rms: Vec<f64>,
+    cycle_maxes: Vec<f64>,
+    cycle_max_sliding: Vec<f64>,
+    tv: f64,
+    last_robust: Option<f64>,
+    last_sign: f64,
+    sign_changes: u64,
+    effort_sq: f64,
+}
+
+/// Runs the closed loop from the plant's current state for `options.duration`; the time of
+/// plant step k is k·h (the plant's step count carries over saved states). The controller
+/// sees the measured state and the reference at each control sample and its torque is held for
+/// `substeps` plant steps; the disturbance enters every plant step as τ_net = u − τ_d.
+pub fn run_closed_loop(
+    plant: &mut Plant<'_>,
+    controller: &mut dyn Controller,
+    reference: &dyn JointReference,
+    disturbance: &mut dyn Disturbance,
+    options: &LoopOptions,
+) -> Result<RunReport, SimError> {
+    let n = plant.model().nq();
+    check_step("options.step", options.step)?;
+    check_step("options.duration", options.duration)?;
+    for (what, got) in [("controller", controller.dof()), ("reference", reference.dof())] {
+        if got != n {
+            return Err(SimError::DimensionMismatch {
+                what,
+                expected: n,
+                got,
+            });
+        }
+    }
+    if options.substeps == 0 {
+        return Err(SimError::InvalidParameter {
+            field: "options.substeps".into(),
+            value: 0.0,
+            allowed: "at least 1 plant step per control sample",
+        });
+    }
+    let ts = options.control_period();
+    let total_samples = (options.duration / ts).round() as u64;
+    let per_cycle = options
+        .cycle
+        .map(|c| ((c / ts).round() as u64).max(1));
+    let (mut qd_ref, mut qdd_ref, mut q_ref) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let (mut tau_d, mut tau_net) = (vec![0.0; n], vec![0.0; n]);
+    let (mut q_meas, mut qd_meas) = (vec![0.0; n], vec![0.0; n]);
+    let mut acc = vec![Accumulator::default(); n];
+    let mut log = Vec::new();
+    let mut robust_series: Vec<Vec<f64>> = if options.keep_robust_series {
+        vec![Vec::with_capacity(total_samples as usize); n]
+    } else {
+        Vec::new()
+    };
+    // Times come from the integer step count (t = steps·h), not from an accumulated sum, so
+    // a run resumed from a saved state sees bit-identical reference and disturbance times.
+    let step0 = plant.steps();
+    let time_of = |step: u64| step as f64 * options.step;
+    let mut status = RunStatus::Completed;
+    let mut samples = 0u64;
+    'run: for k in 0..total_samples {
+        let t = time_of(step0 + k * options.substeps as u64);
+        reference.sample(t, &mut q_ref, &mut qd_ref, &mut qdd_ref);
+        q_meas.copy_from_slice(plant.q());
+        qd_meas.copy_from_slice(plant.qd());
+        let input = ControlInput {
+            q: &q_meas,
+            qd: &qd_meas,
+            q_desired: &q_ref,
+            qd_desired: &qd_ref,
+            qdd_desired: &qdd_ref,
+            sample_time: ts,
+        };
+        let out = match controller.step(&input) {
+            Ok(out) => out,
+            Err(e) => {
+                // Sizes were checked above: what fails now is a non-finite torque.
+                status = RunStatus::Diverged(Divergence {
+                    time: t,
+                    step: plant.steps(),
+                    quantity: format!("controller output ({e})"),
+                    joint: None,
+                    value: f64::NAN,
+                    suggested_step: 0.1 * options.step,
+                });
+                break 'run;
+            }
+        };
+        samples += 1;
+        for i in 0..n {
+            let a = &mut acc[i];
+            let e = out.error[i];
+            let r = out.robust[i] + out.emotional[i];
+            a.sum_sq += e * e;
+            a.max = a.max.max(e.abs());
+            a.cycle_sum_sq += e * e;
+            a.cycle_max = a.cycle_max.max(e.abs());
+            a.cycle_max_s = a.cycle_max_s.max(out.sliding[i].abs());
+            a.effort_sq += out.tau[i] * out.tau[i];
+            if let Some(last) = a.last_robust {
+                a.tv += (r - last).abs();
+            }
+            a.last_robust = Some(r);
+            if r != 0.0 {
+                if a.last_sign != 0.0 && r.signum() != a.last_sign {
+                    a.sign_changes += 1;
+                }
+                a.last_sign = r.signum();
+            }
+            if options.keep_robust_series {
+                robust_series[i].push(r);
+            }
+        }
+        if let Some(pc) = per_cycle
+            && samples.is_multiple_of(pc)
+        {
+            for a in &mut acc {
+                a.cycle_rms.push((a.cycle_sum_sq / pc as f64).sqrt());
+                a.cycle_maxes.push(a.cycle_max);
+                a.cycle_max_sliding.push(a.cycle_max_s);
+                a.cycle_sum_sq = 0.0;
+                a.cycle_max = 0.0;
+                a.cycle_max_s = 0.0;
+            }
+        }
+        let log_now = options.log_every > 0 && k.is_multiple_of(options.log_every as u64);
+        if log_now {
+            disturbance.torque(t, &mut tau_d);
+            log.push(LogRow {
+                time: t,
+                q: q_meas.clone(),
+                q_desired: q_ref.clone(),
+                sliding: out.sliding.clone(),
+                tau: out.tau.clone(),
+                robust: (0..n).map(|i| out.robust[i] + out.emotional[i]).collect(),
+                disturbance: tau_d.clone(),
+            });
+        }
+        let u = &out.tau;
+        for _ in 0..options.substeps {
+            disturbance.torque(time_of(plant.steps()), &mut tau_d);
+            for i in 0..n {
+                tau_net[i] = u[i] - tau_d[i];
+            }
+            plant.step(options.integrator, options.step, &tau_net)?;
+            if let Some(d) = options.guard.check(
+                plant.time(),
+                plant.steps(),
+                options.step,
+                plant.q(),
+                plant.qd(),
+                &tau_net,
+            ) {
+                status = RunStatus::Diverged(d);
+                break 'run;
+            }
+        }
+    }
+    let duration = samples as f64 * ts;
+    let joints = acc
+        .iter()
+        .enumerate()
+        .map(|(i, a)| {
+            let m = samples.max(1) as f64;
+            JointMetrics {
+                rms_error: (a.sum_sq / m).sqrt(),
+                max_error: a.max,
+                cycle_rms_error: a.cycle_rms.clone(),
+                cycle_max_error: a.cycle_maxes.clone(),
+                cycle_max_sliding: a.cycle_max_sliding.clone(),
+                robust_tv_rate: if duration > 0.0 { a.tv / duration } else { 0.0 },
+                robust_sign_changes_rate: if duration > 0.0 {
+                    a.sign_changes as f64 / duration
+                } else {
+                    0.0
+                },
+                robust_power_above_50hz: options
+                    .keep_robust_series
+                    .then(|| metrics::power_fraction_above(&robust_series[i], ts, 50.0)),
+                effort_rms: (a.effort_sq / m).sqrt(),
+            }
+        })
+        .collect();
+    Ok(RunReport {
+        status,
+        steps: plant.steps(),
+        samples,
+        time: plant.time(),
+        joints,
+        log,
+        robust_series,
+    })
+}

@@ -1,0 +1,99 @@
+//! SPEC E8 closed loop: the single 3-DOF module (plant +10 %, nominal controller), eq. 78
+//! disturbances, h = 10⁻⁵ s; SPEC check 40 for SMC, determinism, and save/restore of a run.
+
+use modex_control::{Smc, SmcParams};
+use modex_dynamics::perturb::{ParameterFactors, perturbed_model};
+use modex_kinematics::module::defaults;
+use modex_kinematics::{Model, RobotDescription};
+use modex_sim::{
+    CosineReference, LoopOptions, Plant, SingleLinkDisturbance, run_closed_loop,
+};
+
+fn e8_description() -> RobotDescription {
+    RobotDescription {
+        name: "single-link".into(),
+        base_translation: [0.0; 3],
+        base_rpy: [0.0; 3],
+        gravity: [0.0, 0.0, -9.81],
+        modules: vec![defaults::extendable3([0.09, 0.09, 0.10], [0.35, 0.30, 0.30])],
+    }
+}
+
+#[test]
+fn spec_check_40_smc_tracks_the_single_link_reference() {
+    let desc = e8_description();
+    let nominal = Model::from_description(&desc).expect("valid");
+    let truth = perturbed_model(&desc, &ParameterFactors::uniform(3, 0.10)).expect("valid");
+    let mut plant = Plant::new(&truth, &[0.0; 3], &[0.0; 3]).expect("valid");
+    let mut smc = Smc::new(&nominal, SmcParams::e8()).expect("valid");
+    let mut options = LoopOptions::continuous(7.5);
+    options.cycle = Some(2.5);
+    options.log_every = 0;
+    let report = run_closed_loop(
+        &mut plant,
+        &mut smc,
+        &CosineReference::e8(),
+        &mut SingleLinkDisturbance,
+        &options,
+    )
+    .expect("valid run");
+    assert!(report.completed(), "{:?}", report.status);
+    assert_eq!(report.samples, 750_000);
+    let max_s = [1e-3, 0.35, 0.03];
+    let max_rms = [5e-5, 1.2e-2, 1e-3];
+    for (j, m) in report.joints.iter().enumerate() {
+        assert_eq!(m.cycle_rms_error.len(), 3);
+        println!(
+            "joint {}: last-cycle RMS(e) {:.3e}, max|s| {:.3e}, TV {:.3e}/s",
+            j + 1,
+            m.cycle_rms_error[2],
+            m.cycle_max_sliding[2],
+            m.robust_tv_rate
+        );
+        assert!(m.cycle_max_sliding[2] <= max_s[j], "joint {j}: {m:?}");
+        assert!(m.cycle_rms_error[2] <= max_rms[j], "joint {j}: {m:?}");
+    }
+}
+
+#[test]
+fn a_run_is_deterministic_and_resumes_bit_identically() {
+    let desc = e8_description();
+    let nominal = Model::from_description(&desc).expect("valid");
+    let truth =
+        perturbed_model(&desc, &ParameterFactors::seeded(3, 0.10, 7)).expect("valid");
+    let options = LoopOptions {
+        log_every: 1000,
+        ..LoopOptions::continuous(0.2)
+    };
+    let reference = CosineReference::e8();
+    let full = |opts: &LoopOptions| {
+        let mut plant = Plant::new(&truth, &[0.0; 3], &[0.0; 3]).expect("valid");
+        let mut smc = Smc::new(&nominal, SmcParams::e8()).expect("valid");
+        let r = run_closed_loop(&mut plant, &mut smc, &reference, &mut SingleLinkDisturbance, opts)
+            .expect("valid run");
+        (r, plant.state())
+    };
+    let (a, sa) = full(&options);
+    let (b, sb) = full(&options);
+    assert_eq!(a, b);
+    assert_eq!(sa, sb);
+    // Two halves with a save/restore in between equal the whole run.
+    let half = LoopOptions {
+        duration: 0.1,
+        ..options.clone()
+    };
+    let mut plant = Plant::new(&truth, &[0.0; 3], &[0.0; 3]).expect("valid");
+    let mut smc = Smc::new(&nominal, SmcParams::e8()).expect("valid");
+    run_closed_loop(&mut plant, &mut smc, &reference, &mut SingleLinkDisturbance, &half)
+        .expect("valid run");
+    let saved_plant = plant.state();
+    let saved_controller = modex_control::Controller::save_state(&smc);
+    let mut plant2 = Plant::new(&truth, &[0.0; 3], &[0.0; 3]).expect("valid");
+    plant2.restore(&saved_plant).expect("same model");
+    let mut smc2 = Smc::new(&nominal, SmcParams::e8()).expect("valid");
+    modex_control::Controller::restore_state(&mut smc2, &saved_controller).expect("same law");
+    run_closed_loop(&mut plant2, &mut smc2, &reference, &mut SingleLinkDisturbance, &half)
+        .expect("valid run");
+    assert_eq!(plant2.state().q, sa.q);
+    assert_eq!(plant2.state().qd, sa.qd);
+}
