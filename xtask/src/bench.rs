@@ -22,6 +22,8 @@ use std::time::{Instant, SystemTime};
 pub enum Versus {
     /// Pinocchio (C++), from the `pin` pip wheels.
     Pinocchio,
+    /// MuJoCo's C API (`mj_step`), from the `mujoco` pip wheel.
+    Mujoco,
 }
 
 /// The robots of the comparison, as `cargo xtask export urdf` names them.
@@ -95,7 +97,7 @@ impl Timing {
 }
 
 /// Runs `cargo xtask bench`.
-pub fn run(vs: Option<Versus>, quick: bool) -> Result<(), String> {
+pub fn run(vs: Option<Versus>, quick: bool, only_vs: bool) -> Result<(), String> {
     let root = output::workspace_root();
     let target = std::env::var_os("CARGO_TARGET_DIR")
         .map(PathBuf::from)
@@ -103,17 +105,24 @@ pub fn run(vs: Option<Versus>, quick: bool) -> Result<(), String> {
     let out = target.join("bench");
     std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
 
-    let started = SystemTime::now();
-    run_criterion(&root, quick)?;
-    let rows = criterion_summary(&target.join("criterion"), started)?;
-    let (md, js) = summary_tables(&rows, quick);
-    output::write_atomic(&out.join("summary.md"), md.as_bytes())?;
-    output::write_json(&out.join("summary.json"), &js)?;
-    println!("\n{md}");
-    println!("wrote {}", out.join("summary.{md,json}").display());
+    if only_vs && vs.is_none() {
+        return Err("--only-vs needs --vs pinocchio or --vs mujoco".into());
+    }
+    if !only_vs {
+        let started = SystemTime::now();
+        run_criterion(&root, quick)?;
+        let rows = criterion_summary(&target.join("criterion"), started)?;
+        let (md, js) = summary_tables(&rows, quick);
+        output::write_atomic(&out.join("summary.md"), md.as_bytes())?;
+        output::write_json(&out.join("summary.json"), &js)?;
+        println!("\n{md}");
+        println!("wrote {}", out.join("summary.{md,json}").display());
+    }
 
-    if let Some(Versus::Pinocchio) = vs {
-        compare_with_pinocchio(&root, &out, quick)?;
+    match vs {
+        Some(Versus::Pinocchio) => compare_with_pinocchio(&root, &out, quick)?,
+        Some(Versus::Mujoco) => crate::bench_mujoco::compare(&root, &out, quick)?,
+        None => {}
     }
     Ok(())
 }
@@ -373,7 +382,7 @@ impl States {
         Self { n, q, v, a, tau }
     }
 
-    fn row<'s>(&self, x: &'s [f64], k: usize) -> &'s [f64] {
+    pub(crate) fn row<'s>(&self, x: &'s [f64], k: usize) -> &'s [f64] {
         &x[k * self.n..(k + 1) * self.n]
     }
 
@@ -730,7 +739,7 @@ fn cxx_flags(p: &Pinocchio) -> Vec<String> {
 }
 
 /// FNV-1a, to notice a changed source or command line.
-fn fnv1a(bytes: &[u8]) -> u64 {
+pub(crate) fn fnv1a(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
         (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
     })

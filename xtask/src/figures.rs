@@ -106,8 +106,9 @@ pub fn color(k: usize) -> RGBColor {
     PALETTE[k % PALETTE.len()]
 }
 
-/// One scatter panel: labelled point series on equal or free axes.
-pub struct ScatterPanel {
+/// One panel of a multi-panel figure: labelled series drawn as points or lines, on equal
+/// (geometry) or free (time series, objective spaces) axes.
+pub struct Panel {
     /// Panel title.
     pub title: String,
     /// Axis labels.
@@ -118,6 +119,8 @@ pub struct ScatterPanel {
     pub series: Vec<Series>,
     /// Same scale on both axes (geometry), or independent ranges (objective spaces).
     pub equal_axes: bool,
+    /// Draw lines through the points instead of markers.
+    pub lines: bool,
 }
 
 fn equalise((x0, x1): (f64, f64), (y0, y1): (f64, f64)) -> ((f64, f64), (f64, f64)) {
@@ -126,13 +129,8 @@ fn equalise((x0, x1): (f64, f64), (y0, y1): (f64, f64)) -> ((f64, f64), (f64, f6
     ((cx - half, cx + half), (cy - half, cy + half))
 }
 
-/// Scatter panels side by side in one SVG (`columns` per row), each with a legend.
-pub fn scatter_panels(
-    path: &Path,
-    title: &str,
-    panels: &[ScatterPanel],
-    columns: usize,
-) -> Result<(), String> {
+/// Panels side by side in one SVG (`columns` per row), each with a legend.
+pub fn panels(path: &Path, title: &str, panels: &[Panel], columns: usize) -> Result<(), String> {
     let columns = columns.max(1);
     let rows = panels.len().div_ceil(columns).max(1);
     let size = (460 * columns as u32, 440 * rows as u32 + 40);
@@ -172,16 +170,26 @@ pub fn scatter_panels(
                 .map_err(|e| e.to_string())?;
             for (k, s) in panel.series.iter().enumerate() {
                 let c = color(k);
-                let radius = if s.points.len() > 2000 { 1 } else { 4 };
-                chart
-                    .draw_series(
-                        s.points
-                            .iter()
-                            .map(|&p| Circle::new(p, radius, c.mix(0.6).filled())),
-                    )
-                    .map_err(|e| e.to_string())?
-                    .label(s.label.clone())
-                    .legend(move |(x, y)| Circle::new((x + 8, y), 4, c.filled()));
+                if panel.lines {
+                    chart
+                        .draw_series(LineSeries::new(s.points.iter().copied(), c.stroke_width(1)))
+                        .map_err(|e| e.to_string())?
+                        .label(s.label.clone())
+                        .legend(move |(x, y)| {
+                            PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2))
+                        });
+                } else {
+                    let radius = if s.points.len() > 2000 { 1 } else { 4 };
+                    chart
+                        .draw_series(
+                            s.points
+                                .iter()
+                                .map(|&p| Circle::new(p, radius, c.mix(0.6).filled())),
+                        )
+                        .map_err(|e| e.to_string())?
+                        .label(s.label.clone())
+                        .legend(move |(x, y)| Circle::new((x + 8, y), 4, c.filled()));
+                }
             }
             if panel.series.len() > 1 || !panel.series.iter().all(|s| s.label.is_empty()) {
                 chart
@@ -271,10 +279,12 @@ pub struct GridPanel {
     pub x_label: String,
     /// Axis labels.
     pub y_label: String,
-    /// Coordinates of cell column 0 / row 0's lower corner, and the cell size.
+    /// Coordinates of cell column 0 / row 0's lower corner.
     pub origin: (f64, f64),
-    /// Cell edge.
-    pub cell: f64,
+    /// Cell width and height.
+    pub cell: (f64, f64),
+    /// Same scale on both axes (geometry) or each axis fitted to the grid (parameter maps).
+    pub equal_axes: bool,
     /// Columns.
     pub width: usize,
     /// Row-major cell categories (`None` = empty), `cells[row * width + col]`.
@@ -301,9 +311,14 @@ pub fn grid_panels(
         for (panel, area) in panels.iter().zip(&areas) {
             let height = panel.cells.len() / panel.width.max(1);
             let (x0, y0) = panel.origin;
-            let xr = (x0, x0 + panel.width as f64 * panel.cell);
-            let yr = (y0, y0 + height as f64 * panel.cell);
-            let (xr, yr) = equalise(xr, yr);
+            let (cw, ch) = panel.cell;
+            let xr = (x0, x0 + panel.width as f64 * cw);
+            let yr = (y0, y0 + height as f64 * ch);
+            let (xr, yr) = if panel.equal_axes {
+                equalise(xr, yr)
+            } else {
+                (xr, yr)
+            };
             let mut chart = ChartBuilder::on(area)
                 .caption(&panel.title, ("sans-serif", 16))
                 .margin(12)
@@ -337,12 +352,9 @@ pub fn grid_panels(
                 let c = color(cat);
                 chart
                     .draw_series(runs.iter().filter(|r| r.0 == cat).map(|&(_, row, a, b)| {
-                        let ya = y0 + row as f64 * panel.cell;
+                        let ya = y0 + row as f64 * ch;
                         Rectangle::new(
-                            [
-                                (x0 + a as f64 * panel.cell, ya),
-                                (x0 + b as f64 * panel.cell, ya + panel.cell),
-                            ],
+                            [(x0 + a as f64 * cw, ya), (x0 + b as f64 * cw, ya + ch)],
                             c.filled(),
                         )
                     }))

@@ -1,9 +1,11 @@
 //! The modex command line (`cargo xtask …`).
 
 mod bench;
+mod bench_mujoco;
 mod eval;
 mod figures;
 mod output;
+mod report;
 mod reproduce;
 mod robots;
 
@@ -55,14 +57,17 @@ enum Command {
         #[arg(long)]
         states: PathBuf,
     },
-    /// Run the criterion benches (summary in target/bench/); `--vs pinocchio` adds a same-run comparison.
+    /// Run the criterion benches (summary in target/bench/); `--vs pinocchio|mujoco` adds a same-run comparison.
     Bench {
-        /// Also time Pinocchio (C++) the same way on the same robots and states.
+        /// Also time Pinocchio (C++) or MuJoCo (C) the same way on the same robot and states.
         #[arg(long, value_enum)]
         vs: Option<bench::Versus>,
         /// Shorter runs (criterion --quick; fewer, shorter repetitions).
         #[arg(long)]
         quick: bool,
+        /// Skip the criterion benches: only the `--vs` comparison.
+        #[arg(long)]
+        only_vs: bool,
     },
 }
 
@@ -113,7 +118,7 @@ fn run(cli: Cli) -> Result<(), String> {
                 }
             }
         }
-        Command::Bench { vs, quick } => bench::run(vs, quick),
+        Command::Bench { vs, quick, only_vs } => bench::run(vs, quick, only_vs),
         Command::Eval { robot, states } => {
             let model = robots::model(&robot)?;
             let file = states.display().to_string();

@@ -45,3 +45,16 @@ pub fn write_json(path: &Path, value: &serde_json::Value) -> Result<(), String> 
     text.push('\n');
     write_atomic(path, text.as_bytes())
 }
+
+/// `git describe --always --dirty` of the workspace, or "unknown" outside a git checkout.
+pub fn git_revision() -> String {
+    std::process::Command::new("git")
+        .args(["describe", "--always", "--dirty"])
+        .current_dir(workspace_root())
+        .output()
+        .ok()
+        .filter(|o| o.status.success())
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+        .filter(|s| !s.is_empty())
+        .unwrap_or_else(|| "unknown".to_string())
+}

@@ -139,8 +139,33 @@ pub fn run(model: &Model, dir: &Path) -> Result<Experiment, String> {
             "xi3 and xi6 have the wrong sign of v (axes below the base) and xi6 misses l3; xi7 puts L in v_z; the corrected twists reproduce the printed closed form".to_string(),
         ),
     ];
+    // The errata (SPEC Appendix B), each with the number that shows it.
+    let mut errata: Vec<serde_json::Value> = wrong
+        .iter()
+        .map(|n| {
+            json!({
+                "id": if n.starts_with('T') { "D2.2" } else { "D2.4" },
+                "equation": format!("eq. {} entry {n}", if n.starts_with('T') { 13 } else { 16 }),
+                "printed": "as printed",
+                "corrected": "the PoE / Ad-based value (SPEC §2.2, §2.3)",
+                "evidence": format!("max |printed − computed| = {:.3e} over {SAMPLES} random states", entry_err.get(n).copied().unwrap_or(0.0)),
+            })
+        })
+        .collect();
+    for t in &twists {
+        if t["printed"] != t["corrected"] {
+            errata.push(json!({
+                "id": "D2.1",
+                "equation": format!("eq. 11 twist {}", t["twist"].as_str().unwrap_or("")),
+                "printed": t["printed"].to_string(),
+                "corrected": t["corrected"].to_string(),
+                "evidence": format!("printed axis point {} m, corrected {} m (on the z axis at h_i)", t["printed_axis_point_m"], t["corrected_axis_point_m"]),
+            }));
+        }
+    }
     let summary = json!({
         "experiment": "kinematics",
+        "errata": errata,
         "spec": "E3",
         "robot": model.name,
         "seed": SEED,

@@ -3,7 +3,7 @@
 //! paper's) and the tip Jacobian, in mm (the paper's unit) and m (the units guard), next to the
 //! printed numbers.
 
-use crate::figures::{ScatterPanel, Series, scatter_panels};
+use crate::figures::{Panel, Series, panels};
 use crate::output::{write_atomic, write_json};
 use crate::reproduce::{Claim, Experiment};
 use modex_kinematics::analysis::manipulability::{
@@ -132,9 +132,9 @@ pub fn run(model: &Model, dir: &Path) -> Result<Experiment, String> {
 
     // Figure: the shadows of the spatial translational ellipsoid vs the printed eq. 28.
     let planes = [("x-y", 0, 1), ("x-z", 0, 2), ("y-z", 1, 2)];
-    let panels: Vec<ScatterPanel> = planes
+    let figure: Vec<Panel> = planes
         .iter()
-        .map(|&(label, a, b)| ScatterPanel {
+        .map(|&(label, a, b)| Panel {
             title: format!("translational, {label} (mm/s)"),
             x_label: format!("v_{}", ["x", "y", "z"][a]),
             y_label: format!("v_{}", ["x", "y", "z"][b]),
@@ -153,8 +153,9 @@ pub fn run(model: &Model, dir: &Path) -> Result<Experiment, String> {
                 },
             ],
             equal_axes: true,
+            lines: true,
         })
-        .chain(planes.iter().map(|&(label, a, b)| ScatterPanel {
+        .chain(planes.iter().map(|&(label, a, b)| Panel {
             title: format!("rotational, {label} (rad/s)"),
             x_label: format!("ω_{}", ["x", "y", "z"][a]),
             y_label: format!("ω_{}", ["x", "y", "z"][b]),
@@ -169,12 +170,13 @@ pub fn run(model: &Model, dir: &Path) -> Result<Experiment, String> {
                 },
             ],
             equal_axes: true,
+            lines: true,
         }))
         .collect();
-    scatter_panels(
+    panels(
         &dir.join("fig_manipulability_ellipsoids.svg"),
         "Eqs. 28-29: shadows of the velocity ellipsoids at q* (R = π/4 I, mm)",
-        &panels,
+        &figure,
         3,
     )?;
 
@@ -219,8 +221,14 @@ pub fn run(model: &Model, dir: &Path) -> Result<Experiment, String> {
             ),
         ),
     ];
+    let errata = vec![
+        json!({"id": "D2.7", "equation": "eq. 30", "printed": "C̃ = σ̃₁/σ̃₆ = 1.5·10⁻⁵", "corrected": "σ̃₁/σ̃₆ ≥ 1; the printed value is 1/κ", "evidence": format!("κ(J̃_s) = {:.3e}, 1/κ = {:.3e}", s_mm.condition_number, s_mm.inverse_condition_number)}),
+        json!({"id": "D2.8", "equation": "eq. 24", "printed": "R = diag[θ̇₁,max … θ̇₁,max]; ν ≤ R⁻¹θ̇", "corrected": "R = diag(θ̇ᵢ,max); ν = R⁻¹θ̇ (the ellipsoid is the image of ‖ν‖₂ ≤ 1)", "evidence": "the box |νᵢ| ≤ 1 maps to a zonotope, not an ellipsoid"}),
+        json!({"id": "D2.8", "equation": "eqs. 28–29", "printed": "axis-aligned aX² + bY² + cZ² ≤ 1", "corrected": "full 3×3 matrices (J̃J̃ᵀ)⁻¹ blocks", "evidence": format!("rotational off-diagonal xy = {:.3} at q*", s_mm.rotational.matrix.map_or(f64::NAN, |m| m[0][1]))}),
+    ];
     let summary = json!({
         "experiment": "manipulability",
+        "errata": errata,
         "seed": Value::Null,
         "q_star": Q_STAR,
         "qd_max": QD_MAX,

@@ -1,8 +1,10 @@
 //! `cargo xtask reproduce`: regenerates the dissertation's results into `target/reproduce/`.
 
+pub mod design;
 pub mod dynamics;
 pub mod kinematics;
 pub mod manipulability;
+pub mod single_link;
 pub mod singularity;
 pub mod workspace;
 
@@ -61,12 +63,20 @@ pub const EXPERIMENTS: &[(&str, &str)] = &[
         "E2: static torques 0 -> 30 deg (Fig. 4), global matrix form vs recursive, Chapter IV errata",
     ),
     (
+        "design",
+        "E1: closed-form W(i), T(i), utilities and argmax (Figs. 6-8), sensitivity, NSGA-II search",
+    ),
+    (
         "singularity",
         "E4: Table 2 rows tested by SVD (errata), the singular set S1 u S2",
     ),
     (
         "manipulability",
         "E5: velocity-scaled ellipsoids and condition numbers at q* vs eqs. 28-30",
+    ),
+    (
+        "single-link",
+        "E8: one 3-DOF module, SMC vs BELBIC-SMC laws A and B (Figs. 15-17), 20 uncertainty draws",
     ),
     (
         "workspace",
@@ -91,6 +101,7 @@ pub fn run(names: &[String], out: &Path) -> Result<(), String> {
         names.iter().map(String::as_str).collect()
     };
     let robot = crate::robots::model("dissertation-7dof")?;
+    let run_start = std::time::Instant::now();
     let mut results = Vec::new();
     for name in selected {
         let start = std::time::Instant::now();
@@ -98,9 +109,11 @@ pub fn run(names: &[String], out: &Path) -> Result<(), String> {
         let exp = match name {
             "kinematics" => kinematics::run(&robot, &dir)?,
             "dynamics" => dynamics::run(&robot, &dir)?,
+            "design" => design::run(&dir)?,
             "singularity" => singularity::run(&robot, &dir)?,
             "manipulability" => manipulability::run(&robot, &dir)?,
             "workspace" => workspace::run(&robot, &dir)?,
+            "single-link" => single_link::run(&dir)?,
             other => return Err(format!("experiment `{other}` is listed but not wired")),
         };
         eprintln!(
@@ -117,5 +130,15 @@ pub fn run(names: &[String], out: &Path) -> Result<(), String> {
         "experiments": results.iter().map(|e| json!({"name": e.name, "seed": e.summary.get("seed"), "claims": e.claims.iter().map(Claim::to_json).collect::<Vec<_>>()})).collect::<Vec<_>>(),
     });
     write_json(&out.join("index.json"), &index)?;
+    let info = crate::report::RunInfo {
+        revision: crate::output::git_revision(),
+        seconds: run_start.elapsed().as_secs_f64(),
+        ran: results.iter().map(|e| e.name.clone()).collect(),
+    };
+    let (experiments, figures) = crate::report::write_index(out, &info)?;
+    eprintln!(
+        "report: {} ({experiments} experiments, {figures} figures)",
+        out.join("index.html").display()
+    );
     Ok(())
 }

@@ -505,8 +505,21 @@ pub fn run(model: &Model, dir: &Path) -> Result<Experiment, String> {
             ),
         ),
     ];
+    let errata_entries: Vec<serde_json::Value> = rows_json
+        .iter()
+        .map(|r| {
+            json!({
+                "id": "D2.6",
+                "equation": format!("Table 2 row {}", r["row"]),
+                "printed": r["conditions"],
+                "corrected": "singular iff sin θ3 = 0 (S1) or sin θ5 = 0 and cos θ6 = −l6/B (S2)",
+                "evidence": format!("{}: {} of {} instances singular (branches {}), smallest σ_min {:.3e}; {}", r["verdict"].as_str().unwrap_or(""), r["singular"], r["instances"], r["branches"], r["smallest_sigma_min"].as_f64().unwrap_or(f64::NAN), r["reasons"]),
+            })
+        })
+        .collect();
     let summary = json!({
         "experiment": "singularity",
+        "errata": errata_entries,
         "seed": SEED,
         "random_states": RANDOM_STATES,
         "rank_tolerance": RANK_TOLERANCE,

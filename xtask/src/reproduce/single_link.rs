@@ -1,0 +1,460 @@
+//! Experiment `single-link` (SPEC E8): one 3-DOF module tracking the cosine references with
+//! conventional SMC, boundary-layer SMC and both BELBIC-SMC laws, against a +10 % plant with
+//! the eq. 78 disturbances at h = 10⁻⁵ s; 20 seeded uncertainty draws; claims C1–C4.
+
+use crate::figures::{Panel, Series, panels};
+use crate::output::{write_atomic, write_json};
+use crate::reproduce::{Claim, Experiment};
+use modex_control::{
+    BelbicSmcLawA, BelbicSmcLawAParams, BelbicSmcLawB, BelbicSmcLawBParams, Controller, Smc,
+    SmcParams,
+};
+use modex_dynamics::perturb::{ParameterFactors, perturbed_model};
+use modex_kinematics::module::defaults;
+use modex_kinematics::{Model, RobotDescription};
+use modex_sim::{
+    CosineReference, JointReference, LoopOptions, Plant, RunReport, RunStatus,
+    SingleLinkDisturbance, run_closed_loop,
+};
+use rayon::prelude::*;
+use serde_json::{Value, json};
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// Duration: three 2.5 s cycles.
+pub const DURATION: f64 = 7.5;
+/// Reference period T_p (s).
+pub const PERIOD: f64 = 2.5;
+/// Uncertainty draws of the Monte-Carlo part (seeds 0..DRAWS).
+pub const DRAWS: u64 = 20;
+/// Worst-case uncertainty (+10 % on every length and mass).
+pub const WORST_CASE: f64 = 0.10;
+/// Half-width of the window around each direction reversal for claim C4 (s).
+pub const REVERSAL_WINDOW: f64 = 0.15;
+
+/// The E8 module (SPEC §1.4): l = (90, 90, 100) mm, m = (0.35, 0.30, 0.30) kg.
+pub fn description() -> RobotDescription {
+    RobotDescription {
+        name: "single-link".into(),
+        base_translation: [0.0; 3],
+        base_rpy: [0.0; 3],
+        gravity: [0.0, 0.0, -9.81],
+        modules: vec![defaults::extendable3(
+            [0.09, 0.09, 0.10],
+            [0.35, 0.30, 0.30],
+        )],
+    }
+}
+
+/// The controllers compared, by label.
+pub const CONTROLLERS: [&str; 4] = [
+    "smc-sign",
+    "smc-boundary-layer",
+    "belbic-smc-law-a",
+    "belbic-smc-law-b",
+];
+
+fn controller(label: &str, nominal: &Model) -> Result<Box<dyn Controller>, String> {
+    let e = |x: modex_control::ControlError| x.to_string();
+    Ok(match label {
+        "smc-sign" => Box::new(Smc::new(nominal, SmcParams::e8()).map_err(e)?),
+        "smc-boundary-layer" => Box::new(
+            Smc::new(
+                nominal,
+                SmcParams::e8().with_boundary_layer(BelbicSmcLawBParams::e8().boundary_layer),
+            )
+            .map_err(e)?,
+        ),
+        "belbic-smc-law-a" => {
+            Box::new(BelbicSmcLawA::new(nominal, BelbicSmcLawAParams::e8()).map_err(e)?)
+        }
+        "belbic-smc-law-b" => {
+            Box::new(BelbicSmcLawB::new(nominal, BelbicSmcLawBParams::e8()).map_err(e)?)
+        }
+        other => return Err(format!("unknown controller {other}")),
+    })
+}
+
+fn options(keep_series: bool, log_every: usize) -> LoopOptions {
+    let mut o = LoopOptions::continuous(DURATION);
+    o.cycle = Some(PERIOD);
+    o.keep_robust_series = keep_series;
+    o.log_every = log_every;
+    // SPEC E8 divergence flag: |q| > 50 or a NaN.
+    o.guard.max_position = Some(50.0);
+    o
+}
+
+fn simulate(
+    label: &str,
+    truth: &Model,
+    nominal: &Model,
+    opts: &LoopOptions,
+) -> Result<RunReport, String> {
+    let mut plant = Plant::new(truth, &[0.0; 3], &[0.0; 3]).map_err(|e| e.to_string())?;
+    let mut c = controller(label, nominal)?;
+    run_closed_loop(
+        &mut plant,
+        c.as_mut(),
+        &CosineReference::e8(),
+        &mut SingleLinkDisturbance,
+        opts,
+    )
+    .map_err(|e| e.to_string())
+}
+
+fn status_json(r: &RunReport) -> Value {
+    match &r.status {
+        RunStatus::Completed => json!({"completed": true}),
+        RunStatus::Diverged(d) => {
+            json!({"completed": false, "diverged_at_s": d.time, "quantity": d.quantity, "joint": d.joint, "value": d.value, "message": d.to_string()})
+        }
+    }
+}
+
+fn metrics_json(r: &RunReport) -> Value {
+    json!({
+        "status": status_json(r),
+        "joints": r.joints,
+    })
+}
+
+/// Share of the robust input's total variation inside ±REVERSAL_WINDOW of the reversals
+/// t = 1.25 k s, and the share of time those windows cover.
+fn reversal_concentration(series: &[f64], ts: f64) -> (f64, f64) {
+    let near = |t: f64| {
+        let k = (t / (0.5 * PERIOD)).round();
+        k >= 1.0 && (t - k * 0.5 * PERIOD).abs() <= REVERSAL_WINDOW
+    };
+    let (mut inside, mut total, mut time_inside) = (0.0, 0.0, 0usize);
+    for (k, w) in series.windows(2).enumerate() {
+        let d = (w[1] - w[0]).abs();
+        total += d;
+        if near(k as f64 * ts) {
+            inside += d;
+            time_inside += 1;
+        }
+    }
+    let share = if total > 0.0 { inside / total } else { 0.0 };
+    (share, time_inside as f64 / series.len().max(1) as f64)
+}
+
+/// Runs E8.
+pub fn run(dir: &Path) -> Result<Experiment, String> {
+    let desc = description();
+    let nominal = Model::from_description(&desc).map_err(|e| e.to_string())?;
+    let worst = perturbed_model(&desc, &ParameterFactors::uniform(3, WORST_CASE))
+        .map_err(|e| e.to_string())?;
+    // The worst-case runs, with series and logs, in parallel (order kept).
+    let main: Vec<RunReport> = CONTROLLERS
+        .par_iter()
+        .map(|label| simulate(label, &worst, &nominal, &options(true, 250)))
+        .collect::<Result<_, _>>()?;
+    let by = |label: &str| -> Result<&RunReport, String> {
+        CONTROLLERS
+            .iter()
+            .position(|l| *l == label)
+            .map(|i| &main[i])
+            .ok_or_else(|| format!("no run {label}"))
+    };
+    let (smc, law_a, law_b) = (
+        by("smc-sign")?,
+        by("belbic-smc-law-a")?,
+        by("belbic-smc-law-b")?,
+    );
+    let bl = by("smc-boundary-layer")?;
+
+    // Monte Carlo over 20 seeded ±10 % draws: SMC and Law B.
+    let draws: Vec<(u64, &str)> = (0..DRAWS)
+        .flat_map(|s| ["smc-sign", "belbic-smc-law-b", "belbic-smc-law-a"].map(|l| (s, l)))
+        .collect();
+    let mc: Vec<(u64, String, RunReport)> = draws
+        .par_iter()
+        .map(|&(seed, label)| {
+            let truth = perturbed_model(&desc, &ParameterFactors::seeded(3, WORST_CASE, seed))
+                .map_err(|e| e.to_string())?;
+            simulate(label, &truth, &nominal, &options(false, 0))
+                .map(|r| (seed, label.to_string(), r))
+        })
+        .collect::<Result<_, String>>()?;
+
+    // Figures 15–17 from the logs.
+    let reference = CosineReference::e8();
+    let joints = ["q1 (m)", "q2 (rad)", "q3 (rad)"];
+    let times: Vec<f64> = (0..=3000)
+        .map(|k| f64::from(k) * DURATION / 3000.0)
+        .collect();
+    let mut q = [0.0; 3];
+    let (mut qd, mut qdd) = ([0.0; 3], [0.0; 3]);
+    let refs: Vec<[f64; 3]> = times
+        .iter()
+        .map(|&t| {
+            reference.sample(t, &mut q, &mut qd, &mut qdd);
+            q
+        })
+        .collect();
+    let fig15: Vec<Panel> = (0..3)
+        .map(|j| Panel {
+            title: format!("reference {}", joints[j]),
+            x_label: "t (s)".into(),
+            y_label: joints[j].into(),
+            series: vec![Series {
+                label: "q_d".into(),
+                points: times.iter().zip(&refs).map(|(t, r)| (*t, r[j])).collect(),
+            }],
+            equal_axes: false,
+            lines: true,
+        })
+        .collect();
+    panels(
+        &dir.join("fig15_references.svg"),
+        "Fig. 15: reference trajectories (T_p = 2.5 s)",
+        &fig15,
+        3,
+    )?;
+    let series_of = |r: &RunReport, label: &str, f: &dyn Fn(&modex_sim::LogRow) -> f64| Series {
+        label: label.into(),
+        points: r
+            .log
+            .iter()
+            .map(|row| (row.time, f(row)))
+            .filter(|p| p.1.is_finite() && p.1.abs() < 1e3)
+            .collect(),
+    };
+    let fig16: Vec<Panel> = (0..3)
+        .map(|j| Panel {
+            title: format!("tracking error, joint {}", j + 1),
+            x_label: "t (s)".into(),
+            y_label: format!("e{} ({})", j + 1, if j == 0 { "m" } else { "rad" }),
+            series: vec![
+                series_of(smc, "SMC", &|r| r.q_desired[j] - r.q[j]),
+                series_of(law_b, "BELBIC-SMC law B", &|r| r.q_desired[j] - r.q[j]),
+                series_of(bl, "SMC boundary layer", &|r| r.q_desired[j] - r.q[j]),
+            ],
+            equal_axes: false,
+            lines: true,
+        })
+        .collect();
+    panels(
+        &dir.join("fig16_errors.svg"),
+        "Fig. 16: tracking errors (+10 % plant, eq. 78 disturbances)",
+        &fig16,
+        3,
+    )?;
+    let fig17: Vec<Panel> = (0..3)
+        .flat_map(|j| {
+            [
+                Panel {
+                    title: format!("SMC u_r, joint {}", j + 1),
+                    x_label: "t (s)".into(),
+                    y_label: "u_r".into(),
+                    series: vec![series_of(smc, "u_r = K sign(s)", &|r| r.robust[j])],
+                    equal_axes: false,
+                    lines: true,
+                },
+                Panel {
+                    title: format!("BELBIC-SMC law B u_p, joint {}", j + 1),
+                    x_label: "t (s)".into(),
+                    y_label: "u_p".into(),
+                    series: vec![series_of(law_b, "u_p", &|r| r.robust[j])],
+                    equal_axes: false,
+                    lines: true,
+                },
+            ]
+        })
+        .collect();
+    panels(
+        &dir.join("fig17_robust_inputs.svg"),
+        "Fig. 17: robust control inputs (log every 2.5 ms)",
+        &fig17,
+        2,
+    )?;
+
+    // CSV time series (decimated logs).
+    for (label, r) in CONTROLLERS.iter().zip(&main) {
+        let mut csv =
+            String::from("t,q1,q2,q3,qd1,qd2,qd3,s1,s2,s3,u1,u2,u3,robust1,robust2,robust3\n");
+        for row in &r.log {
+            let _ = write!(csv, "{}", row.time);
+            for v in row
+                .q
+                .iter()
+                .chain(&row.q_desired)
+                .chain(&row.sliding)
+                .chain(&row.tau)
+                .chain(&row.robust)
+            {
+                let _ = write!(csv, ",{v:.10e}");
+            }
+            csv.push('\n');
+        }
+        write_atomic(&dir.join(format!("timeseries_{label}.csv")), csv.as_bytes())?;
+    }
+
+    // Claims.
+    let last = |r: &RunReport, j: usize| {
+        r.joints[j]
+            .cycle_rms_error
+            .last()
+            .copied()
+            .unwrap_or(f64::NAN)
+    };
+    let first = |r: &RunReport, j: usize| {
+        r.joints[j]
+            .cycle_rms_error
+            .first()
+            .copied()
+            .unwrap_or(f64::NAN)
+    };
+    let fmt3 = |f: &dyn Fn(usize) -> f64| format!("({:.2e}, {:.2e}, {:.2e})", f(0), f(1), f(2));
+    let c1 = (0..3).all(|j| last(law_b, j) < last(smc, j));
+    let c2_larger_start = (0..3).all(|j| first(law_b, j) > first(smc, j));
+    let c2_converge = (0..3).all(|j| last(law_b, j) < 0.1 * first(law_b, j));
+    let c3 = (0..3).all(|j| law_b.joints[j].robust_tv_rate < smc.joints[j].robust_tv_rate);
+    let ts = options(false, 0).control_period();
+    let conc: Vec<(f64, f64)> = law_b
+        .robust_series
+        .iter()
+        .map(|s| reversal_concentration(s, ts))
+        .collect();
+    let c4 = conc.iter().all(|(share, time)| *share > 2.0 * time);
+    let verdict = |b: bool| if b { "reproduced" } else { "not reproduced" };
+    let law_a_diverged = !law_a.completed();
+    let mc_law_a_diverged = mc
+        .iter()
+        .filter(|(_, l, r)| l == "belbic-smc-law-a" && !r.completed())
+        .count();
+    let claims = vec![
+        Claim::new(
+            "E8-C1",
+            "BELBIC-SMC gives smaller tracking errors than SMC (Fig. 16)",
+            verdict(c1),
+            format!(
+                "last-cycle RMS(e): SMC {}, law B {}, law A {}",
+                fmt3(&|j| last(smc, j)),
+                fmt3(&|j| last(law_b, j)),
+                if law_a_diverged {
+                    "diverged".to_string()
+                } else {
+                    fmt3(&|j| last(law_a, j))
+                }
+            ),
+        ),
+        Claim::new(
+            "E8-C2",
+            "BELBIC-SMC starts with larger errors that converge to zero through learning; SMC's do not converge",
+            if c2_larger_start && c2_converge {
+                "reproduced"
+            } else if c2_larger_start {
+                "reproduced under stated assumptions"
+            } else {
+                "not reproduced"
+            },
+            format!(
+                "law B first/last-cycle RMS {} → {}; SMC {} → {}; larger start: {c2_larger_start}, converges (last < 0.1·first): {c2_converge}{}",
+                fmt3(&|j| first(law_b, j)),
+                fmt3(&|j| last(law_b, j)),
+                fmt3(&|j| first(smc, j)),
+                fmt3(&|j| last(smc, j)),
+                if c2_larger_start && !c2_converge {
+                    " — only the larger initial error is reproduced (law B, a deviation)"
+                } else {
+                    ""
+                }
+            ),
+        ),
+        Claim::new(
+            "E8-C3",
+            "BELBIC-SMC chatters less than SMC (Fig. 17)",
+            if c3 {
+                "reproduced under stated assumptions"
+            } else {
+                "not reproduced"
+            },
+            format!(
+                "TV of the robust input per s: SMC {}, law B {} (law B is the sign-consistent variant; law A diverges); boundary-layer SMC {}; power above 50 Hz SMC {}, law B {}",
+                fmt3(&|j| smc.joints[j].robust_tv_rate),
+                fmt3(&|j| law_b.joints[j].robust_tv_rate),
+                fmt3(&|j| bl.joints[j].robust_tv_rate),
+                fmt3(&|j| smc.joints[j].robust_power_above_50hz.unwrap_or(f64::NAN)),
+                fmt3(&|j| law_b.joints[j].robust_power_above_50hz.unwrap_or(f64::NAN))
+            ),
+        ),
+        Claim::new(
+            "E8-C4",
+            "BELBIC-SMC issues large inputs only at direction reversals (t = 1.25k s)",
+            if c4 {
+                "reproduced under stated assumptions"
+            } else {
+                "not reproduced"
+            },
+            format!(
+                "share of law B's input variation within ±{REVERSAL_WINDOW} s of a reversal: ({:.2}, {:.2}, {:.2}) for windows covering {:.0} % of the time",
+                conc[0].0,
+                conc[1].0,
+                conc[2].0,
+                100.0 * conc[0].1
+            ),
+        ),
+        Claim::new(
+            "E8-lawA",
+            "the literal law (eqs. 65–69) is a working controller",
+            verdict(!law_a_diverged && mc_law_a_diverged == 0),
+            format!(
+                "law A worst case: {}; diverged in {mc_law_a_diverged}/{DRAWS} uncertainty draws (SPEC §2.12: the integral cannot correct the sign of s)",
+                status_json(law_a)
+            ),
+        ),
+    ];
+    let mc_summary: Vec<Value> = ["smc-sign", "belbic-smc-law-b", "belbic-smc-law-a"]
+        .iter()
+        .map(|label| {
+            let runs: Vec<&RunReport> = mc.iter().filter(|(_, l, _)| l == label).map(|(_, _, r)| r).collect();
+            let done: Vec<&&RunReport> = runs.iter().filter(|r| r.completed()).collect();
+            let stat = |j: usize, f: &dyn Fn(&RunReport) -> f64| {
+                let v: Vec<f64> = done.iter().map(|r| f(r)).collect();
+                let mean = v.iter().sum::<f64>() / v.len().max(1) as f64;
+                json!({"min": v.iter().copied().fold(f64::INFINITY, f64::min), "mean": mean, "max": v.iter().copied().fold(f64::NEG_INFINITY, f64::max), "joint": j + 1})
+            };
+            json!({
+                "controller": label, "runs": runs.len(), "completed": done.len(),
+                "last_cycle_rms_error": (0..3).map(|j| stat(j, &|r| r.joints[j].cycle_rms_error.last().copied().unwrap_or(f64::NAN))).collect::<Vec<_>>(),
+                "robust_tv_rate": (0..3).map(|j| stat(j, &|r| r.joints[j].robust_tv_rate)).collect::<Vec<_>>(),
+            })
+        })
+        .collect();
+    let summary = json!({
+        "experiment": "single-link",
+        "seed": {"uncertainty_draws": format!("0..{DRAWS}")},
+        "settings": {"h": 1e-5, "duration_s": DURATION, "period_s": PERIOD, "worst_case": WORST_CASE, "disturbance": "eq. 78"},
+        "worst_case": CONTROLLERS.iter().zip(&main).map(|(l, r)| json!({"controller": l, "metrics": metrics_json(r)})).collect::<Vec<_>>(),
+        "monte_carlo": mc_summary,
+        "claims": claims.iter().map(Claim::to_json).collect::<Vec<_>>(),
+    });
+    write_json(&dir.join("summary.json"), &summary)?;
+    let mut report = String::from(
+        "# E8 — single 3-DOF module, SMC vs BELBIC-SMC\n\n| controller | status | last-cycle RMS(e) | TV(u_robust)/s |\n|---|---|---|---|\n",
+    );
+    for (label, r) in CONTROLLERS.iter().zip(&main) {
+        let _ = writeln!(
+            report,
+            "| {label} | {} | {} | {} |",
+            if r.completed() {
+                "completed".to_string()
+            } else {
+                status_json(r)["message"]
+                    .as_str()
+                    .unwrap_or("diverged")
+                    .to_string()
+            },
+            fmt3(&|j| last(r, j)),
+            fmt3(&|j| r.joints[j].robust_tv_rate)
+        );
+    }
+    write_atomic(&dir.join("report.md"), report.as_bytes())?;
+    Ok(Experiment {
+        name: "single-link".into(),
+        claims,
+        summary,
+    })
+}
