@@ -1,0 +1,24 @@
+#![doc = include_str!("../README.md")]
+
+pub mod apf;
+pub mod error;
+pub mod metrics;
+pub mod potential;
+pub mod reference;
+pub mod replan;
+pub mod rrt;
+pub mod scenario;
+pub mod sensing;
+pub mod world;
+
+pub use apf::{
+    PathSample, Plan, PlanReport, PlanStatus, PlannerOptions, PlannerState, plan, plan_into, step,
+};
+pub use error::PlannerError;
+pub use potential::{FieldEvaluation, PotentialField};
+pub use reference::{Reference, ReferenceSample, TimingOptions, reference_of};
+pub use replan::{Replanner, SenseOutcome};
+pub use rrt::{CapsuleChecker, RrtOptions, RrtReport, rrt_connect};
+pub use scenario::{Endpoint, Scenario, ScenarioFileError, load_scenario, parse_scenario_str};
+pub use sensing::{KnownObstacles, RangeSensors};
+pub use world::{ActsOn, World};
