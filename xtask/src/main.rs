@@ -8,6 +8,7 @@ mod output;
 mod report;
 mod reproduce;
 mod robots;
+mod sweep;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -56,6 +57,26 @@ enum Command {
         /// JSON file: [{"q": [...], "qd": [...], "qdd": [...]}, ...].
         #[arg(long)]
         states: PathBuf,
+    },
+    /// Run one shard of a sweep (design evaluations): tasks t mod N == I, one file per shard.
+    Sweep {
+        /// The sweep config (TOML; see docs/cluster/README.md).
+        config: PathBuf,
+        /// The shard `I/N` (0-based); default: SLURM_ARRAY_TASK_ID / JOB_COMPLETION_INDEX
+        /// (with SLURM_ARRAY_TASK_COUNT or MODEX_SHARD_COUNT), else the whole sweep.
+        #[arg(long)]
+        shard: Option<String>,
+        /// Folder of the shard files (default: <workspace>/target/sweep).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Merge a sweep's shard files: every task exactly once, one config hash; writes the table and a manifest.
+    Merge {
+        /// The folder of the shard files.
+        dir: PathBuf,
+        /// The sweep config, to check the shards belong to it.
+        #[arg(long)]
+        config: Option<PathBuf>,
     },
     /// Run the criterion benches (summary in target/bench/); `--vs pinocchio|mujoco` adds a same-run comparison.
     Bench {
@@ -118,6 +139,12 @@ fn run(cli: Cli) -> Result<(), String> {
                 }
             }
         }
+        Command::Sweep { config, shard, out } => sweep::run(
+            &config,
+            shard.as_deref(),
+            &out.unwrap_or_else(|| output::workspace_root().join("target/sweep")),
+        ),
+        Command::Merge { dir, config } => sweep::merge(&dir, config.as_ref()),
         Command::Bench { vs, quick, only_vs } => bench::run(vs, quick, only_vs),
         Command::Eval { robot, states } => {
             let model = robots::model(&robot)?;

@@ -176,3 +176,74 @@ fn reproduce_analysis_experiments_state_their_claims() {
     }
     let _ = std::fs::remove_dir_all(&out);
 }
+
+#[test]
+fn a_sweep_in_four_parallel_shards_merges_to_the_single_shard_result() {
+    let config = tmp("sweep.toml");
+    std::fs::write(
+        &config,
+        "kind = \"design\"\n[candidates]\npopulation = 8\nseed = 3\n[problem]\nworkspace_samples = 2000\nmanipulability_samples = 50\n",
+    )
+    .expect("write the config");
+    let (one, four) = (tmp("sweep-1"), tmp("sweep-4"));
+    let ok = xtask()
+        .arg("sweep")
+        .arg(&config)
+        .arg("--out")
+        .arg(&one)
+        .status()
+        .expect("xtask runs");
+    assert!(ok.success());
+    // Four shards as four concurrent processes.
+    let children: Vec<_> = (0..4)
+        .map(|i| {
+            xtask()
+                .arg("sweep")
+                .arg(&config)
+                .args(["--shard", &format!("{i}/4"), "--out"])
+                .arg(&four)
+                .spawn()
+                .expect("xtask starts")
+        })
+        .collect();
+    for mut c in children {
+        assert!(c.wait().expect("xtask finishes").success());
+    }
+    for dir in [&one, &four] {
+        let merged = xtask()
+            .arg("merge")
+            .arg(dir)
+            .arg("--config")
+            .arg(&config)
+            .status()
+            .expect("xtask runs");
+        assert!(merged.success());
+    }
+    let read = |d: &std::path::Path| std::fs::read(d.join("merged.json")).expect("merged.json");
+    assert_eq!(read(&one), read(&four));
+    let manifest: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(four.join("manifest.json")).expect("manifest.json"))
+            .expect("JSON");
+    assert_eq!(manifest["task_count"], 8);
+    assert_eq!(manifest["shard_count"], 4);
+    // A missing shard is an error naming the missing tasks.
+    std::fs::remove_file(four.join("shard-0001-of-0004.json")).expect("remove a shard");
+    let out = xtask()
+        .arg("merge")
+        .arg(&four)
+        .output()
+        .expect("xtask runs");
+    assert!(!out.status.success());
+    let msg = String::from_utf8_lossy(&out.stderr);
+    assert!(msg.contains("missing task ids [1, 5]"), "{msg}");
+    // A bad shard argument is a clear error.
+    let out = xtask()
+        .arg("sweep")
+        .arg(&config)
+        .args(["--shard", "4/4", "--out"])
+        .arg(&four)
+        .output()
+        .expect("xtask runs");
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("4/4"));
+}

@@ -108,9 +108,10 @@ impl Default for DesignSpace {
     }
 }
 
-/// Everything a design evaluation depends on besides the design and its item id.
+/// Everything a design evaluation depends on besides the design and its item id. In a config
+/// file every field is optional (the [`Default`] fills the rest).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct DesignProblemConfig {
     /// The search box.
     pub space: DesignSpace,
