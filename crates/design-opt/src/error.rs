@@ -151,6 +151,14 @@ pub enum DesignError {
         /// The shard files that should have held them.
         files: Vec<String>,
     },
+    /// A task of a sweep defined outside this crate failed (its error as text).
+    #[error("task {task}: {message}")]
+    External {
+        /// The task id.
+        task: u64,
+        /// What went wrong.
+        message: String,
+    },
     /// One task of a sweep failed.
     #[error("task {task}: {source}")]
     TaskFailed {

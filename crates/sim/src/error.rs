@@ -34,6 +34,9 @@ pub enum SimError {
     /// The kinematics rejected an input.
     #[error(transparent)]
     Kinematics(#[from] KinematicsError),
+    /// A controller rejected its parameters or input.
+    #[error(transparent)]
+    Control(#[from] modex_control::ControlError),
 }
 
 /// Checks that `x` has `n` finite entries.

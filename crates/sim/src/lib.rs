@@ -3,9 +3,11 @@
 pub mod adaptive;
 pub mod closed_loop;
 pub mod disturbance;
+pub mod e8;
 pub mod error;
 pub mod guard;
 pub mod metrics;
+pub mod monte_carlo;
 pub mod plant;
 pub mod reference;
 

@@ -4,6 +4,7 @@ pub mod design;
 pub mod dynamics;
 pub mod kinematics;
 pub mod manipulability;
+pub mod robustness;
 pub mod single_link;
 pub mod singularity;
 pub mod workspace;
@@ -79,6 +80,10 @@ pub const EXPERIMENTS: &[(&str, &str)] = &[
         "E8: one 3-DOF module, SMC vs BELBIC-SMC laws A and B (Figs. 15-17), 20 uncertainty draws",
     ),
     (
+        "robustness",
+        "E8 Monte Carlo: every controller over 100 seeded uncertainty draws (a sweep), error and chattering distributions",
+    ),
+    (
         "workspace",
         "E6-E7: module workspace (Figs. 18-19), proposed arm vs JPL serpentine (Fig. 20), volumes, IoU",
     ),
@@ -114,6 +119,7 @@ pub fn run(names: &[String], out: &Path) -> Result<(), String> {
             "manipulability" => manipulability::run(&robot, &dir)?,
             "workspace" => workspace::run(&robot, &dir)?,
             "single-link" => single_link::run(&dir)?,
+            "robustness" => robustness::run(&dir)?,
             other => return Err(format!("experiment `{other}` is listed but not wired")),
         };
         eprintln!(

@@ -5,26 +5,15 @@
 use crate::figures::{Panel, Series, panels};
 use crate::output::{write_atomic, write_json};
 use crate::reproduce::{Claim, Experiment};
-use modex_control::{
-    BelbicSmcLawA, BelbicSmcLawAParams, BelbicSmcLawB, BelbicSmcLawBParams, Controller, Smc,
-    SmcParams,
-};
 use modex_dynamics::perturb::{ParameterFactors, perturbed_model};
-use modex_kinematics::module::defaults;
-use modex_kinematics::{Model, RobotDescription};
-use modex_sim::{
-    CosineReference, JointReference, LoopOptions, Plant, RunReport, RunStatus,
-    SingleLinkDisturbance, run_closed_loop,
-};
+use modex_kinematics::Model;
+use modex_sim::e8::{self, CONTROLLERS, DURATION, PERIOD, options};
+use modex_sim::{CosineReference, JointReference, RunReport, RunStatus};
 use rayon::prelude::*;
 use serde_json::{Value, json};
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// Duration: three 2.5 s cycles.
-pub const DURATION: f64 = 7.5;
-/// Reference period T_p (s).
-pub const PERIOD: f64 = 2.5;
 /// Uncertainty draws of the Monte-Carlo part (seeds 0..DRAWS).
 pub const DRAWS: u64 = 20;
 /// Worst-case uncertainty (+10 % on every length and mass).
@@ -32,75 +21,14 @@ pub const WORST_CASE: f64 = 0.10;
 /// Half-width of the window around each direction reversal for claim C4 (s).
 pub const REVERSAL_WINDOW: f64 = 0.15;
 
-/// The E8 module (SPEC §1.4): l = (90, 90, 100) mm, m = (0.35, 0.30, 0.30) kg.
-pub fn description() -> RobotDescription {
-    RobotDescription {
-        name: "single-link".into(),
-        base_translation: [0.0; 3],
-        base_rpy: [0.0; 3],
-        gravity: [0.0, 0.0, -9.81],
-        modules: vec![defaults::extendable3(
-            [0.09, 0.09, 0.10],
-            [0.35, 0.30, 0.30],
-        )],
-    }
-}
-
-/// The controllers compared, by label.
-pub const CONTROLLERS: [&str; 4] = [
-    "smc-sign",
-    "smc-boundary-layer",
-    "belbic-smc-law-a",
-    "belbic-smc-law-b",
-];
-
-fn controller(label: &str, nominal: &Model) -> Result<Box<dyn Controller>, String> {
-    let e = |x: modex_control::ControlError| x.to_string();
-    Ok(match label {
-        "smc-sign" => Box::new(Smc::new(nominal, SmcParams::e8()).map_err(e)?),
-        "smc-boundary-layer" => Box::new(
-            Smc::new(
-                nominal,
-                SmcParams::e8().with_boundary_layer(BelbicSmcLawBParams::e8().boundary_layer),
-            )
-            .map_err(e)?,
-        ),
-        "belbic-smc-law-a" => {
-            Box::new(BelbicSmcLawA::new(nominal, BelbicSmcLawAParams::e8()).map_err(e)?)
-        }
-        "belbic-smc-law-b" => {
-            Box::new(BelbicSmcLawB::new(nominal, BelbicSmcLawBParams::e8()).map_err(e)?)
-        }
-        other => return Err(format!("unknown controller {other}")),
-    })
-}
-
-fn options(keep_series: bool, log_every: usize) -> LoopOptions {
-    let mut o = LoopOptions::continuous(DURATION);
-    o.cycle = Some(PERIOD);
-    o.keep_robust_series = keep_series;
-    o.log_every = log_every;
-    // SPEC E8 divergence flag: |q| > 50 or a NaN.
-    o.guard.max_position = Some(50.0);
-    o
-}
-
 fn simulate(
     label: &str,
     truth: &Model,
     nominal: &Model,
-    opts: &LoopOptions,
+    opts: &modex_sim::LoopOptions,
 ) -> Result<RunReport, String> {
-    let mut plant = Plant::new(truth, &[0.0; 3], &[0.0; 3]).map_err(|e| e.to_string())?;
-    let mut c = controller(label, nominal)?;
-    run_closed_loop(
-        &mut plant,
-        c.as_mut(),
-        &CosineReference::e8(),
-        &mut SingleLinkDisturbance,
-        opts,
-    )
-    .map_err(|e| e.to_string())
+    let params = e8::controller_params(label).map_err(|e| e.to_string())?;
+    e8::simulate(&params, truth, nominal, opts).map_err(|e| e.to_string())
 }
 
 fn status_json(r: &RunReport) -> Value {
@@ -141,7 +69,7 @@ fn reversal_concentration(series: &[f64], ts: f64) -> (f64, f64) {
 
 /// Runs E8.
 pub fn run(dir: &Path) -> Result<Experiment, String> {
-    let desc = description();
+    let desc = e8::description();
     let nominal = Model::from_description(&desc).map_err(|e| e.to_string())?;
     let worst = perturbed_model(&desc, &ParameterFactors::uniform(3, WORST_CASE))
         .map_err(|e| e.to_string())?;

@@ -1,0 +1,46 @@
+//! The E8 Monte Carlo as a sweep: bit-identical on 1 and 2 threads and across shard splits.
+
+use modex_design_opt::sweep::{Shard, Sweep, merge_dir, run_all, run_shard};
+use modex_sim::monte_carlo::{MonteCarloRun, SingleLinkMonteCarlo, SingleLinkMonteCarloConfig};
+
+fn sweep() -> SingleLinkMonteCarlo {
+    let mut config =
+        SingleLinkMonteCarloConfig::e8(&["smc-sign", "belbic-smc-law-b"], 3, 11).expect("labels");
+    config.duration = 0.05;
+    SingleLinkMonteCarlo::new(config).expect("valid")
+}
+
+fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("a pool")
+        .install(f)
+}
+
+#[test]
+fn monte_carlo_depends_on_the_task_only() {
+    let s = sweep();
+    assert_eq!(s.task_count(), 6);
+    let one = in_pool(1, || run_all(&s).expect("runs"));
+    let two = in_pool(2, || run_all(&s).expect("runs"));
+    assert_eq!(one, two);
+    // Draws differ, controllers alternate.
+    assert_eq!(one[0].controller, "smc-sign");
+    assert_eq!(one[1].controller, "belbic-smc-law-b");
+    assert_ne!(one[0].joints, one[2].joints);
+    // Three shards through files merge to the same table.
+    let dir = std::env::temp_dir().join(format!("modex-mc-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    for i in 0..3 {
+        run_shard(&s, Shard::new(i, 3).expect("shard"), &dir).expect("shard runs");
+    }
+    let merged = merge_dir::<MonteCarloRun>(&dir, None).expect("merges");
+    assert_eq!(merged.results, one);
+    let _ = std::fs::remove_dir_all(&dir);
+    // Invalid configs are errors.
+    let mut bad = s.config().clone();
+    bad.max_uncertainty = 1.5;
+    assert!(SingleLinkMonteCarlo::new(bad).is_err());
+    assert!(SingleLinkMonteCarloConfig::e8(&["pid"], 1, 0).is_err());
+}
