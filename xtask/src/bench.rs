@@ -148,6 +148,7 @@ fn run_criterion(root: &Path, quick: bool) -> Result<(), String> {
         ),
         ("modex-planner", "crates/planner/benches/planner.rs"),
         ("modex-control", "crates/control/benches/control.rs"),
+        ("modex-sim", "crates/sim/benches/sim.rs"),
     ] {
         if root.join(bench).exists() {
             let name = Path::new(bench)
