@@ -34,6 +34,9 @@ enum Command {
         /// Output folder (default: <workspace>/target/reproduce).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Replace results an output folder holds from another configuration.
+        #[arg(long)]
+        force: bool,
     },
     /// Export a robot as URDF or MJCF.
     Export {
@@ -108,8 +111,13 @@ fn experiments_help() -> String {
 
 fn run(cli: Cli) -> Result<(), String> {
     match cli.command {
-        Command::Reproduce { experiments, out } => {
+        Command::Reproduce {
+            experiments,
+            out,
+            force,
+        } => {
             let out = out.unwrap_or_else(|| output::workspace_root().join("target/reproduce"));
+            reproduce::check_output_folder(&out, force)?;
             reproduce::run(&experiments, &out)
         }
         Command::Export {

@@ -247,3 +247,31 @@ fn a_sweep_in_four_parallel_shards_merges_to_the_single_shard_result() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("4/4"));
 }
+
+#[test]
+fn reproduce_never_overwrites_a_foreign_folder_silently() {
+    let out = tmp("foreign");
+    std::fs::create_dir_all(&out).expect("a folder");
+    std::fs::write(out.join("notes.txt"), "mine").expect("a user file");
+    let run = |force: bool| {
+        let mut c = xtask();
+        c.args(["reproduce", "manipulability", "--out"]).arg(&out);
+        if force {
+            c.arg("--force");
+        }
+        c.output().expect("xtask runs")
+    };
+    let refused = run(false);
+    assert!(!refused.status.success());
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("--force"));
+    assert!(!out.join("manipulability").exists());
+    assert!(run(true).status.success());
+    // Now it is a modex folder of this configuration: a re-run needs no --force, and the
+    // user's file is still there.
+    assert!(run(false).status.success());
+    assert_eq!(
+        std::fs::read_to_string(out.join("notes.txt")).expect("kept"),
+        "mine"
+    );
+    assert!(out.join("index.html").exists());
+}

@@ -89,6 +89,55 @@ pub const EXPERIMENTS: &[(&str, &str)] = &[
     ),
 ];
 
+/// The configuration an output folder's results come from: the embedded input fixtures
+/// (robot and scenario files), hashed. Code changes are not part of it: results are
+/// regenerated from code, never edited, so a rebuild may overwrite them.
+pub fn config_fingerprint() -> String {
+    let mut text = String::new();
+    for (name, body) in crate::robots::EMBEDDED {
+        text.push_str(name);
+        text.push('\n');
+        text.push_str(body);
+    }
+    format!("{:016x}", crate::bench::fnv1a(text.as_bytes()))
+}
+
+/// Refuses an output folder that holds results of another configuration (or files that are
+/// not a modex reproduction) unless `force`; records this configuration in `config.json`.
+pub fn check_output_folder(out: &Path, force: bool) -> Result<(), String> {
+    let marker = out.join("config.json");
+    let fingerprint = config_fingerprint();
+    let nonempty = std::fs::read_dir(out).is_ok_and(|mut d| d.next().is_some());
+    if nonempty && !force {
+        let previous = std::fs::read_to_string(&marker)
+            .ok()
+            .and_then(|t| serde_json::from_str::<Value>(&t).ok())
+            .and_then(|v| v["fingerprint"].as_str().map(str::to_string));
+        match previous {
+            Some(p) if p == fingerprint => {}
+            Some(p) => {
+                return Err(format!(
+                    "{} holds results of another configuration (fixtures fingerprint {p}, now {fingerprint}); \
+                     pass --force to replace them or --out to write elsewhere",
+                    out.display()
+                ));
+            }
+            None => {
+                return Err(format!(
+                    "{} is not empty and has no config.json (not a modex reproduction, or one from an older \
+                     version); pass --force to write into it or --out to write elsewhere",
+                    out.display()
+                ));
+            }
+        }
+    }
+    std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    write_json(
+        &marker,
+        &json!({"fingerprint": fingerprint, "fixtures": crate::robots::EMBEDDED.iter().map(|(n, _)| *n).collect::<Vec<_>>()}),
+    )
+}
+
 /// Runs the named experiments (all when empty) and writes the index.
 pub fn run(names: &[String], out: &Path) -> Result<(), String> {
     let selected: Vec<&str> = if names.is_empty() || names.iter().any(|n| n == "all") {
@@ -107,9 +156,11 @@ pub fn run(names: &[String], out: &Path) -> Result<(), String> {
     };
     let robot = crate::robots::model("dissertation-7dof")?;
     let run_start = std::time::Instant::now();
+    let progress = crate::output::progress_bar(selected.len() as u64);
     let mut results = Vec::new();
     for name in selected {
         let start = std::time::Instant::now();
+        progress.set_message(name.to_string());
         let dir = experiment_dir(out, name)?;
         let exp = match name {
             "kinematics" => kinematics::run(&robot, &dir)?,
@@ -122,16 +173,20 @@ pub fn run(names: &[String], out: &Path) -> Result<(), String> {
             "robustness" => robustness::run(&dir)?,
             other => return Err(format!("experiment `{other}` is listed but not wired")),
         };
-        eprintln!(
-            "reproduce {name}: done in {:.2} s -> {}",
-            start.elapsed().as_secs_f64(),
-            dir.display()
-        );
-        for c in &exp.claims {
-            eprintln!("  [{}] {}: {}", c.verdict, c.statement, c.evidence);
-        }
+        progress.suspend(|| {
+            eprintln!(
+                "reproduce {name}: done in {:.2} s -> {}",
+                start.elapsed().as_secs_f64(),
+                dir.display()
+            );
+            for c in &exp.claims {
+                eprintln!("  [{}] {}: {}", c.verdict, c.statement, c.evidence);
+            }
+        });
+        progress.inc(1);
         results.push(exp);
     }
+    progress.finish_and_clear();
     let index = json!({
         "experiments": results.iter().map(|e| json!({"name": e.name, "seed": e.summary.get("seed"), "claims": e.claims.iter().map(Claim::to_json).collect::<Vec<_>>()})).collect::<Vec<_>>(),
     });
