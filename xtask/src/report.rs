@@ -126,6 +126,13 @@ th{background:#eee}.ok{background:#d9f2d9}.partial{background:#fff3c4}.no{backgr
 figure{margin:1em 0}figure img{max-width:100%;border:1px solid #ddd}figcaption{font-size:13px;color:#555}\
 code{background:#f3f3f3;padding:0 3px}.meta{color:#555;font-size:14px}";
 
+/// Marks the page once every figure settled: `data-figures-ok` (loaded, non-zero size) and
+/// `data-figures-broken` (names) on <body>, which the browser test reads from the DOM.
+const CHECK_SCRIPT: &str = "window.addEventListener('load',function(){var ok=0,bad=[];\
+document.querySelectorAll('img.figure').forEach(function(i){if(i.complete&&i.naturalWidth>0){ok++}else{bad.push(i.getAttribute('src'))}});\
+document.body.setAttribute('data-figures-ok',String(ok));document.body.setAttribute('data-figures-broken',bad.join(' '));\
+document.body.setAttribute('data-figures-total',String(document.querySelectorAll('img.figure').length));});";
+
 /// Writes `out/index.html` from the experiment folders in `out`; returns the number of
 /// experiments and figures on the page.
 pub fn write_index(out: &Path, info: &RunInfo) -> Result<(usize, usize), String> {
@@ -213,7 +220,7 @@ pub fn write_index(out: &Path, info: &RunInfo) -> Result<(usize, usize), String>
          <p class=\"meta\">git revision <code>{}</code>; modex {}; this run: {} in {:.1} s. Regenerate with <code>cargo xtask reproduce</code>.</p>\n\
          <ul>{toc}</ul>\n<h2 id=\"claims\">Claims</h2>\n<table><tr><th>experiment</th><th>id</th><th>claim</th><th>verdict</th><th>evidence</th></tr>\n{claims_html}</table>\n\
          <h2 id=\"errata\">Errata</h2>\n<p>Equations and tables of the dissertation shown wrong, with the computation that shows it (SPEC Appendix B).</p>\n\
-         <table><tr><th>id</th><th>equation</th><th>printed</th><th>corrected</th><th>evidence</th><th>experiment</th></tr>\n{errata_html}</table>\n{body}</body></html>\n",
+         <table><tr><th>id</th><th>equation</th><th>printed</th><th>corrected</th><th>evidence</th><th>experiment</th></tr>\n{errata_html}</table>\n{body}<script>{CHECK_SCRIPT}</script></body></html>\n",
         escape(&info.revision),
         env!("CARGO_PKG_VERSION"),
         escape(&info.ran.join(", ")),
