@@ -88,7 +88,10 @@ fn check(text: &str) {
         }
         Err(e) => {
             let msg = e.to_string();
-            assert!(msg.contains("fuzz.toml"), "error without the file name: {msg}");
+            assert!(
+                msg.contains("fuzz.toml"),
+                "error without the file name: {msg}"
+            );
         }
     }
 }

@@ -276,3 +276,38 @@ fn spec_check_49_jpl_comparison() {
     assert!(v_jpl > v_ours);
     assert!(iou_ours > iou_jpl && iou_ours >= 0.97);
 }
+
+#[test]
+fn voxel_counts_agree_with_a_hash_set_on_every_counting_path() {
+    // Compact clouds take the bitmap, sparse wide ones the sorted linear indices, and the
+    // widest (index box beyond u64) the sorted keys: all must equal a plain set count.
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    for (spread, n) in [(0.05, 20_000), (3.0, 20_000), (1e15, 2_000)] {
+        let points: Vec<DVec3> = (0..n)
+            .map(|_| {
+                DVec3::new(
+                    spread * (rng.random::<f64>() - 0.5),
+                    spread * (rng.random::<f64>() - 0.5),
+                    spread * (rng.random::<f64>() - 0.5),
+                )
+            })
+            .collect();
+        let h = 0.005;
+        let set: std::collections::HashSet<[i64; 3]> = points
+            .iter()
+            .map(|p| {
+                [
+                    (p.x / h).floor() as i64,
+                    (p.y / h).floor() as i64,
+                    (p.z / h).floor() as i64,
+                ]
+            })
+            .collect();
+        let v = voxel_volume(&points, h).unwrap();
+        assert_eq!(
+            (v / h.powi(3)).round() as usize,
+            set.len(),
+            "spread {spread}"
+        );
+    }
+}

@@ -423,12 +423,21 @@ where
         return 0;
     };
     match bx.cells() {
-        Some(cells) if cells <= DENSE_LIMIT => bx
+        // A bitmap pays for zeroing every cell: worth it while the cells are not many more
+        // than the points (8 bits of map per point), else sorting the points' cells is cheaper.
+        Some(cells) if cells <= DENSE_LIMIT && cells <= 8 * points.len() as u64 => bx
             .dense_bits(points, &key)
             .iter()
             .map(|w| w.count_ones() as usize)
             .sum(),
-        _ => sorted_keys(points, key).len(),
+        // The linear cell index as one u64: a third of the memory and one compare per step.
+        Some(_) => {
+            let mut cells: Vec<u64> = points.par_iter().map(|p| bx.linear(key(p))).collect();
+            cells.par_sort_unstable();
+            cells.dedup();
+            cells.len()
+        }
+        None => sorted_keys(points, key).len(),
     }
 }
 
