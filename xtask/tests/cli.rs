@@ -275,3 +275,49 @@ fn reproduce_never_overwrites_a_foreign_folder_silently() {
     );
     assert!(out.join("index.html").exists());
 }
+
+#[test]
+fn reproduce_case_study_runs_the_whole_pipeline() {
+    let out = tmp("case-study");
+    let status = xtask()
+        .args(["reproduce", "case-study", "--out"])
+        .arg(&out)
+        .status()
+        .expect("xtask runs");
+    assert!(status.success());
+    let s = summary(&out, "case-study");
+    // The sensors revealed obstacles and the planner re-planned; OCA kept the links clear.
+    assert!(
+        !s["kinematic"]["replans_s"]
+            .as_array()
+            .expect("times")
+            .is_empty()
+    );
+    assert!(s["kinematic"]["min_link_clearance_m"].as_f64().expect("m") > 0.0);
+    // SMC and law B complete; law A diverges and is reported as such, never as a success.
+    for r in s["runs"].as_array().expect("runs") {
+        let completed = r["completed"].as_bool().expect("bool");
+        match r["controller"].as_str().expect("label") {
+            "belbic-smc-law-a" => assert!(!completed, "{r}"),
+            _ => {
+                assert!(completed, "{r}");
+                assert!(
+                    r["final_position_error_m"].as_f64().expect("m") < 0.02,
+                    "{r}"
+                );
+            }
+        }
+    }
+    for f in [
+        "fig22_tool_path.svg",
+        "fig23_task_errors.svg",
+        "fig24_joint_errors.svg",
+    ] {
+        assert!(out.join("case-study").join(f).exists(), "{f}");
+    }
+    let replay: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("case-study/mujoco_replay_input.json")).expect("input"),
+    )
+    .expect("JSON");
+    assert_eq!(replay["tau"].as_array().expect("rows").len(), 1000);
+}

@@ -28,7 +28,9 @@ fn bench_step(c: &mut Criterion) {
                 sample_time: 1e-5,
             };
             let tau = &smc.step(black_box(&input)).unwrap().tau;
-            plant.step(Integrator::SemiImplicitEuler, 1e-5, tau).unwrap();
+            plant
+                .step(Integrator::SemiImplicitEuler, 1e-5, tau)
+                .unwrap();
         })
     });
 }

@@ -164,7 +164,10 @@ pub fn run_closed_loop(
     let n = plant.model().nq();
     check_step("options.step", options.step)?;
     check_step("options.duration", options.duration)?;
-    for (what, got) in [("controller", controller.dof()), ("reference", reference.dof())] {
+    for (what, got) in [
+        ("controller", controller.dof()),
+        ("reference", reference.dof()),
+    ] {
         if got != n {
             return Err(SimError::DimensionMismatch {
                 what,
@@ -182,9 +185,7 @@ pub fn run_closed_loop(
     }
     let ts = options.control_period();
     let total_samples = (options.duration / ts).round() as u64;
-    let per_cycle = options
-        .cycle
-        .map(|c| ((c / ts).round() as u64).max(1));
+    let per_cycle = options.cycle.map(|c| ((c / ts).round() as u64).max(1));
     let (mut qd_ref, mut qdd_ref, mut q_ref) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let (mut tau_d, mut tau_net) = (vec![0.0; n], vec![0.0; n]);
     let (mut q_meas, mut qd_meas) = (vec![0.0; n], vec![0.0; n]);

@@ -6,9 +6,7 @@ use crate::disturbance::SingleLinkDisturbance;
 use crate::error::SimError;
 use crate::plant::Plant;
 use crate::reference::CosineReference;
-use modex_control::{
-    BelbicSmcLawAParams, BelbicSmcLawBParams, ControllerParams, SmcParams,
-};
+use modex_control::{BelbicSmcLawAParams, BelbicSmcLawBParams, ControllerParams, SmcParams};
 use modex_kinematics::module::defaults;
 use modex_kinematics::{Model, RobotDescription};
 
@@ -32,7 +30,10 @@ pub fn description() -> RobotDescription {
         base_translation: [0.0; 3],
         base_rpy: [0.0; 3],
         gravity: [0.0, 0.0, -9.81],
-        modules: vec![defaults::extendable3([0.09, 0.09, 0.10], [0.35, 0.30, 0.30])],
+        modules: vec![defaults::extendable3(
+            [0.09, 0.09, 0.10],
+            [0.35, 0.30, 0.30],
+        )],
     }
 }
 

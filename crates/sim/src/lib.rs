@@ -12,9 +12,9 @@ pub mod plant;
 pub mod reference;
 
 pub use adaptive::{AdaptiveOptions, AdaptiveReport, AdaptiveStatus, integrate_adaptive};
+pub use closed_loop::{JointMetrics, LogRow, LoopOptions, RunReport, RunStatus, run_closed_loop};
 pub use disturbance::{CaseStudyDisturbance, Disturbance, NoDisturbance, SingleLinkDisturbance};
 pub use error::SimError;
 pub use guard::{Divergence, DivergenceGuard, preflight_step_check};
 pub use plant::{Integrator, Plant, PlantState};
-pub use closed_loop::{JointMetrics, LogRow, LoopOptions, RunReport, RunStatus, run_closed_loop};
 pub use reference::{CosineReference, JointReference, SampledReference};

@@ -86,11 +86,12 @@ impl SingleLinkMonteCarlo {
         crate::error::check_step("duration", config.duration)?;
         let nominal = Model::from_description(&e8::description())?;
         for (label, p) in &config.controllers {
-            p.build(&nominal).map_err(|e| crate::SimError::InvalidParameter {
-                field: format!("controllers[{label}]: {e}"),
-                value: f64::NAN,
-                allowed: "valid controller parameters",
-            })?;
+            p.build(&nominal)
+                .map_err(|e| crate::SimError::InvalidParameter {
+                    field: format!("controllers[{label}]: {e}"),
+                    value: f64::NAN,
+                    allowed: "valid controller parameters",
+                })?;
         }
         Ok(Self { config, nominal })
     }

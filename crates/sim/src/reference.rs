@@ -25,7 +25,11 @@ impl CosineReference {
     #[must_use]
     pub fn e8() -> Self {
         Self {
-            amplitude: vec![0.015, std::f64::consts::FRAC_PI_4, std::f64::consts::PI / 8.0],
+            amplitude: vec![
+                0.015,
+                std::f64::consts::FRAC_PI_4,
+                std::f64::consts::PI / 8.0,
+            ],
             period: 2.5,
         }
     }

@@ -5,9 +5,7 @@ use modex_control::{Smc, SmcParams};
 use modex_dynamics::perturb::{ParameterFactors, perturbed_model};
 use modex_kinematics::module::defaults;
 use modex_kinematics::{Model, RobotDescription};
-use modex_sim::{
-    CosineReference, LoopOptions, Plant, SingleLinkDisturbance, run_closed_loop,
-};
+use modex_sim::{CosineReference, LoopOptions, Plant, SingleLinkDisturbance, run_closed_loop};
 
 fn e8_description() -> RobotDescription {
     RobotDescription {
@@ -15,7 +13,10 @@ fn e8_description() -> RobotDescription {
         base_translation: [0.0; 3],
         base_rpy: [0.0; 3],
         gravity: [0.0, 0.0, -9.81],
-        modules: vec![defaults::extendable3([0.09, 0.09, 0.10], [0.35, 0.30, 0.30])],
+        modules: vec![defaults::extendable3(
+            [0.09, 0.09, 0.10],
+            [0.35, 0.30, 0.30],
+        )],
     }
 }
 
@@ -59,8 +60,7 @@ fn spec_check_40_smc_tracks_the_single_link_reference() {
 fn a_run_is_deterministic_and_resumes_bit_identically() {
     let desc = e8_description();
     let nominal = Model::from_description(&desc).expect("valid");
-    let truth =
-        perturbed_model(&desc, &ParameterFactors::seeded(3, 0.10, 7)).expect("valid");
+    let truth = perturbed_model(&desc, &ParameterFactors::seeded(3, 0.10, 7)).expect("valid");
     let options = LoopOptions {
         log_every: 1000,
         ..LoopOptions::continuous(0.2)
@@ -69,8 +69,14 @@ fn a_run_is_deterministic_and_resumes_bit_identically() {
     let full = |opts: &LoopOptions| {
         let mut plant = Plant::new(&truth, &[0.0; 3], &[0.0; 3]).expect("valid");
         let mut smc = Smc::new(&nominal, SmcParams::e8()).expect("valid");
-        let r = run_closed_loop(&mut plant, &mut smc, &reference, &mut SingleLinkDisturbance, opts)
-            .expect("valid run");
+        let r = run_closed_loop(
+            &mut plant,
+            &mut smc,
+            &reference,
+            &mut SingleLinkDisturbance,
+            opts,
+        )
+        .expect("valid run");
         (r, plant.state())
     };
     let (a, sa) = full(&options);
@@ -84,16 +90,28 @@ fn a_run_is_deterministic_and_resumes_bit_identically() {
     };
     let mut plant = Plant::new(&truth, &[0.0; 3], &[0.0; 3]).expect("valid");
     let mut smc = Smc::new(&nominal, SmcParams::e8()).expect("valid");
-    run_closed_loop(&mut plant, &mut smc, &reference, &mut SingleLinkDisturbance, &half)
-        .expect("valid run");
+    run_closed_loop(
+        &mut plant,
+        &mut smc,
+        &reference,
+        &mut SingleLinkDisturbance,
+        &half,
+    )
+    .expect("valid run");
     let saved_plant = plant.state();
     let saved_controller = modex_control::Controller::save_state(&smc);
     let mut plant2 = Plant::new(&truth, &[0.0; 3], &[0.0; 3]).expect("valid");
     plant2.restore(&saved_plant).expect("same model");
     let mut smc2 = Smc::new(&nominal, SmcParams::e8()).expect("valid");
     modex_control::Controller::restore_state(&mut smc2, &saved_controller).expect("same law");
-    run_closed_loop(&mut plant2, &mut smc2, &reference, &mut SingleLinkDisturbance, &half)
-        .expect("valid run");
+    run_closed_loop(
+        &mut plant2,
+        &mut smc2,
+        &reference,
+        &mut SingleLinkDisturbance,
+        &half,
+    )
+    .expect("valid run");
     assert_eq!(plant2.state().q, sa.q);
     assert_eq!(plant2.state().qd, sa.qd);
 }

@@ -1,9 +1,11 @@
 //! `cargo xtask reproduce`: regenerates the dissertation's results into `target/reproduce/`.
 
+pub mod case_study;
 pub mod design;
 pub mod dynamics;
 pub mod kinematics;
 pub mod manipulability;
+pub mod planning;
 pub mod robustness;
 pub mod single_link;
 pub mod singularity;
@@ -82,6 +84,14 @@ pub const EXPERIMENTS: &[(&str, &str)] = &[
     (
         "robustness",
         "E8 Monte Carlo: every controller over 100 seeded uncertainty draws (a sweep), error and chattering distributions",
+    ),
+    (
+        "planning",
+        "E9 planner and IK: potential-field path with tangential escape (Fig. 22), influence window, OCA-IK, baselines",
+    ),
+    (
+        "case-study",
+        "E9 closed loop: planner -> OCA-IK -> SMC / BELBIC-SMC -> perturbed plant with eq. 79 disturbances (Figs. 22-24)",
     ),
     (
         "workspace",
@@ -171,6 +181,8 @@ pub fn run(names: &[String], out: &Path) -> Result<(), String> {
             "workspace" => workspace::run(&robot, &dir)?,
             "single-link" => single_link::run(&dir)?,
             "robustness" => robustness::run(&dir)?,
+            "planning" => planning::run(&dir)?,
+            "case-study" => case_study::run(&dir)?,
             other => return Err(format!("experiment `{other}` is listed but not wired")),
         };
         progress.suspend(|| {
