@@ -1,21 +1,24 @@
 //! Articulated-body algorithm: forward dynamics q̈ = M⁻¹(τ − h) in O(n) (Featherstone), body
-//! frames, (v, ω) order, exploiting the one-coordinate motion subspaces of module joints.
+//! frames, (v, ω) order, exploiting the one-coordinate motion subspaces of module joints: U_i is
+//! a column of I^A_i, D_i one of its entries, I^A_i − U_i U_iᵀ/D_i a rank-1 update of the
+//! distinct entries, and the move to the parent's frame a rotation in one coordinate plane and
+//! a change of origin in 3×3 blocks (see `articulated.rs`).
+//!
+//! Each pass dispatches once per joint on its kind (`with_axis!`) into a step monomorphised
+//! over it, so the axis is a constant inside: no further branches on the kind, and the sparse
+//! S, Sᵀ and V × S are written out.
 
-use crate::data::{ArticulatedInertia, Data};
+use crate::articulated::ArticulatedInertia;
+use crate::data::Data;
 use crate::error::DynamicsError;
-use crate::motion::{self, AxisTransform, JointFrame};
+use crate::motion::{self, Axis, AxisTransform, JointFrame, Prismatic, Revolute};
 use crate::rnea::{base_acceleration, check};
-use glam::{DMat3, DVec3};
-use modex_kinematics::Model;
-use modex_lie::Se3;
-
-#[inline(always)]
-fn outer(a: DVec3, b: DVec3) -> DMat3 {
-    DMat3::from_cols(a * b.x, a * b.y, a * b.z)
-}
+use modex_kinematics::{JointMotion, Model};
+use modex_lie::{Se3, Twist, Wrench};
 
 /// Forward dynamics q̈ for (q, q̇, τ). Writes `data.qdd` (and `data.velocity`,
-/// `data.acceleration`).
+/// `data.acceleration`, `data.parent_from_joint`). A `data` made for another model is a
+/// `DimensionMismatch` error.
 pub fn aba<'d>(
     model: &Model,
     data: &'d mut Data,
@@ -26,12 +29,63 @@ pub fn aba<'d>(
     check(model, "q", q)?;
     check(model, "qd", qd)?;
     check(model, "tau", tau)?;
+    check_lengths(model, data, [q, qd, tau])?;
     if model.translation_placements {
         aba_with::<AxisTransform>(model, data, q, qd, tau)?;
     } else {
         aba_with::<Se3>(model, data, q, qd, tau)?;
     }
     Ok(&data.qdd)
+}
+
+/// Every length the passes index with, checked once: a `Data` made for another model is an
+/// error rather than an index panic, and on the way past this check LLVM knows the lengths and
+/// drops the per-joint bounds checks (5% of the instructions).
+#[inline(always)]
+fn check_lengths(model: &Model, data: &Data, inputs: [&[f64]; 3]) -> Result<(), DynamicsError> {
+    let n = model.joints.len();
+    let lengths = [
+        ("q", inputs[0].len()),
+        ("qd", inputs[1].len()),
+        ("tau", inputs[2].len()),
+        ("data.velocity", data.velocity.len()),
+        ("data.acceleration", data.acceleration.len()),
+        ("data.bias", data.bias.len()),
+        ("data.u_over_d", data.u_over_d.len()),
+        ("data.qdd_free", data.qdd_free.len()),
+        ("data.qdd", data.qdd.len()),
+        ("data.parent_from_joint", data.parent_from_joint.len()),
+        ("data.axis_transform", data.axis_transform.len()),
+        ("data.body_inertia", data.body_inertia.len()),
+    ];
+    if lengths.iter().all(|&(_, got)| got == n) {
+        return Ok(());
+    }
+    // Not reached when `all` held; the fallback only keeps this free of `unwrap`.
+    let (what, got) = lengths
+        .into_iter()
+        .find(|&(_, got)| got != n)
+        .unwrap_or(("?", n));
+    Err(modex_kinematics::KinematicsError::DimensionMismatch {
+        what,
+        expected: n,
+        got,
+    }
+    .into())
+}
+
+/// `$step::<X, A>(args…)` with `A` the joint kind of `$motion` as a type (`motion::Axis`).
+macro_rules! with_axis {
+    ($motion:expr, $step:ident::<$x:ty>($($arg:expr),* $(,)?)) => {
+        match $motion {
+            JointMotion::RevoluteX => $step::<$x, Revolute<0>>($($arg),*),
+            JointMotion::RevoluteY => $step::<$x, Revolute<1>>($($arg),*),
+            JointMotion::RevoluteZ => $step::<$x, Revolute<2>>($($arg),*),
+            JointMotion::PrismaticX => $step::<$x, Prismatic<0>>($($arg),*),
+            JointMotion::PrismaticY => $step::<$x, Prismatic<1>>($($arg),*),
+            JointMotion::PrismaticZ => $step::<$x, Prismatic<2>>($($arg),*),
+        }
+    };
 }
 
 #[inline(always)]
@@ -42,62 +96,175 @@ fn aba_with<X: JointFrame>(
     qd: &[f64],
     tau: &[f64],
 ) -> Result<(), DynamicsError> {
-    let n = model.nq();
-    // Pass 1: frames, velocities, velocity-product accelerations c_i, rigid inertias and biases.
-    let mut v_parent = modex_lie::Twist::ZERO;
+    velocity_pass::<X>(model, data, q, qd);
+    articulated_pass::<X>(model, data, tau)?;
+    acceleration_pass::<X>(model, data);
+    Ok(())
+}
+
+/// Pass 1, base to tip: [`velocity_step`] at each joint.
+#[inline(always)]
+fn velocity_pass<X: JointFrame>(model: &Model, data: &mut Data, q: &[f64], qd: &[f64]) {
+    let mut v = Twist::ZERO;
     for (i, j) in model.joints.iter().enumerate() {
-        let x = X::build(&j.parent_from_joint, j.motion, q[i]);
-        x.store(data, i);
-        let sqd = motion::twist(j.motion, qd[i]);
-        let v = x.inverse_act(&v_parent) + sqd;
-        data.velocity[i] = v;
-        data.acceleration[i] = v.ad(&sqd);
-        let inertia = &data.body_inertia[i];
-        data.articulated[i] = ArticulatedInertia::from_rigid(inertia);
-        data.bias[i] = -v.ad_dual(&inertia.apply(&v));
-        v_parent = v;
+        v = with_axis!(
+            j.motion,
+            velocity_step::<X>(data, i, &j.parent_from_joint, q[i], qd[i], &v)
+        );
     }
-    // Pass 2: articulated inertias and bias forces, tip to base.
-    for i in (0..n).rev() {
-        let m = model.joints[i].motion;
-        let ia = data.articulated[i];
-        let u_col = ia.apply(&motion::twist(m, 1.0));
-        let d = motion::project(m, &u_col);
-        if !(d > 0.0) || !d.is_finite() {
-            return Err(DynamicsError::NotPositiveDefinite { pivot: i, value: d });
-        }
-        let u = tau[i] - motion::project(m, &data.bias[i]);
-        data.u_col[i] = u_col;
-        data.d_u[i] = (d, u);
-        if i > 0 {
-            let inv_d = 1.0 / d;
-            let reduced = ArticulatedInertia {
-                a: ia.a - outer(u_col.f, u_col.f) * inv_d,
-                b: ia.b - outer(u_col.f, u_col.t) * inv_d,
-                d: ia.d - outer(u_col.t, u_col.t) * inv_d,
-            };
-            let c = data.acceleration[i];
-            let pa = data.bias[i] + reduced.apply(&c) + u_col * (u * inv_d);
-            let x = X::load(data, i);
-            let moved = reduced.expressed_in_parent_with(&x);
-            data.articulated[i - 1].add_assign(&moved);
-            let moved_bias = x.act_wrench(&pa);
-            data.bias[i - 1] += moved_bias;
-        }
-    }
-    // Pass 3: accelerations, base to tip.
-    let mut a_parent = base_acceleration(model, true);
-    for i in 0..n {
-        let m = model.joints[i].motion;
-        let x = X::load(data, i);
-        data.parent_from_joint[i] = x.se3();
-        let a = x.inverse_act(&a_parent) + data.acceleration[i];
-        let (d, u) = data.d_u[i];
-        let qdd = (u - data.u_col[i].dot(&a)) / d;
-        data.qdd[i] = qdd;
-        let a = a + motion::twist(m, qdd);
-        data.acceleration[i] = a;
-        a_parent = a;
+}
+
+/// Pass 2, tip to base: [`articulated_step`] at each joint. The chain is serial, so what body
+/// i passes to its parent is carried in locals.
+#[inline(always)]
+fn articulated_pass<X: JointFrame>(
+    model: &Model,
+    data: &mut Data,
+    tau: &[f64],
+) -> Result<(), DynamicsError> {
+    let mut from_child = (ArticulatedInertia::ZERO, Wrench::ZERO);
+    for i in (0..model.nq()).rev() {
+        with_axis!(
+            model.joints[i].motion,
+            articulated_step::<X>(data, i, tau[i], &mut from_child)
+        )?;
     }
     Ok(())
+}
+
+/// Pass 3, base to tip: [`acceleration_step`] at each joint.
+#[inline(always)]
+fn acceleration_pass<X: JointFrame>(model: &Model, data: &mut Data) {
+    let mut a = base_acceleration(model, true);
+    for i in 0..model.nq() {
+        a = with_axis!(model.joints[i].motion, acceleration_step::<X>(data, i, &a));
+    }
+}
+
+/// Pass 1 at joint i: the frame f_{i−1,i}(q_i) (the only trigonometry), the velocity
+/// V_i = Ad_{X⁻¹} V_{i−1} + S_i q̇_i, the velocity product c_i = V_i × S_i q̇_i (into
+/// `data.acceleration`) and the bias wrench p_i = −ad*_{V_i}(I_i V_i). Returns V_i.
+#[inline(always)]
+fn velocity_step<X: JointFrame, A: Axis>(
+    data: &mut Data,
+    i: usize,
+    placement: &Se3,
+    q: f64,
+    qd: f64,
+    v_parent: &Twist,
+) -> Twist {
+    let x = X::build_axis::<A>(placement, q);
+    x.store(data, i);
+    let v = A::add_screw(&motion::inverse_act_axis::<X, A>(&x, v_parent), qd);
+    data.velocity[i] = v;
+    data.acceleration[i] = A::velocity_product(&v, qd);
+    data.bias[i] = -v.ad_dual(&data.body_inertia[i].apply(&v));
+    v
+}
+
+/// Pass 2 at joint i: I^A_i and p^A_i from the body and what its child passes on, then
+/// U_i = I^A_i S_i, D_i = S_iᵀ U_i, u_i = τ_i − S_iᵀ p^A_i (kept as U_i/D_i and u_i/D_i for
+/// pass 3), and what body i passes to its parent, in the parent's frame:
+/// I^a_i = I^A_i − U_i U_iᵀ/D_i and p^a_i = p^A_i + I^a_i c_i + U_i u_i/D_i.
+#[inline(always)]
+fn articulated_step<X: JointFrame, A: Axis>(
+    data: &mut Data,
+    i: usize,
+    tau: f64,
+    from_child: &mut (ArticulatedInertia, Wrench),
+) -> Result<(), DynamicsError> {
+    let mut ia = from_child.0;
+    ia.add_rigid(&data.body_inertia[i]);
+    let pa = data.bias[i] + from_child.1;
+    let u_col = ia.joint_column::<A>();
+    let d = A::project(&u_col);
+    let inv_d = 1.0 / d;
+    // D > 0 and finite, i.e. 1/D > 0 too (both false for NaN). Written with 1/D rather than
+    // `d.is_finite()` since LLVM lowers the latter to integer bit tests.
+    if !(d > 0.0) | !(inv_d > 0.0) {
+        return Err(DynamicsError::NotPositiveDefinite { pivot: i, value: d });
+    }
+    let u_over_d = u_col * inv_d;
+    let qdd_free = (tau - A::project(&pa)) * inv_d;
+    data.u_over_d[i] = u_over_d;
+    data.qdd_free[i] = qdd_free;
+    if i > 0 {
+        let reduced = ia.sub_rank_one::<A>(&u_col, &u_over_d);
+        let pa = pa + reduced.apply_velocity_product::<A>(&data.acceleration[i]) + u_col * qdd_free;
+        let x = X::load(data, i);
+        *from_child = (
+            reduced.reduced_in_parent_axis::<X, A>(&x),
+            motion::act_wrench_axis::<X, A>(&x, &pa),
+        );
+    }
+    Ok(())
+}
+
+/// Pass 3 at joint i: q̈_i = (u_i − U_iᵀ a′_i)/D_i with a′_i = Ad_{X⁻¹} a_{i−1} + c_i, and
+/// a_i = a′_i + S_i q̈_i (into `data.acceleration`). Returns a_i.
+#[inline(always)]
+fn acceleration_step<X: JointFrame, A: Axis>(data: &mut Data, i: usize, a_parent: &Twist) -> Twist {
+    let x = X::load(data, i);
+    data.parent_from_joint[i] = x.se3_axis::<A>();
+    let a = motion::inverse_act_axis::<X, A>(&x, a_parent) + data.acceleration[i];
+    let qdd = data.qdd_free[i] - data.u_over_d[i].dot(&a);
+    data.qdd[i] = qdd;
+    let a = A::add_screw(&a, qdd);
+    data.acceleration[i] = a;
+    a
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use modex_kinematics::module::defaults;
+
+    /// The general-placement path (`Se3` frames) on a module robot, where both paths apply:
+    /// the same q̈ as the axis-specialised one, and the inverse of RNEA.
+    #[test]
+    fn general_frames_agree_with_axis_frames_and_invert_rnea() {
+        for desc in [defaults::dissertation_7dof(), defaults::hyper_chain(4)] {
+            let model = Model::from_description(&desc).unwrap();
+            let mut data = Data::new(&model);
+            let n = model.nq();
+            let q: Vec<f64> = (0..n).map(|i| 0.3 - 0.17 * i as f64).collect();
+            let qd: Vec<f64> = (0..n).map(|i| 0.2 + 0.11 * i as f64).collect();
+            let qdd: Vec<f64> = (0..n).map(|i| 0.5 - 0.13 * i as f64).collect();
+            let tau = crate::rnea(&model, &mut data, &q, &qd, &qdd)
+                .unwrap()
+                .to_vec();
+            aba_with::<AxisTransform>(&model, &mut data, &q, &qd, &tau).unwrap();
+            let fast = data.qdd.clone();
+            let frames = data.parent_from_joint.clone();
+            aba_with::<Se3>(&model, &mut data, &q, &qd, &tau).unwrap();
+            for i in 0..n {
+                let scale = 1.0 + qdd[i].abs();
+                assert!((data.qdd[i] - fast[i]).abs() < 1e-12 * scale, "{i}");
+                assert!((data.qdd[i] - qdd[i]).abs() < 1e-10 * scale, "{i}");
+                let (a, b) = (frames[i], data.parent_from_joint[i]);
+                assert!(a.rotation.abs_diff_eq(b.rotation, 1e-15), "{i}");
+                assert!(a.translation.abs_diff_eq(b.translation, 1e-15), "{i}");
+            }
+        }
+    }
+
+    #[test]
+    fn data_of_another_model_is_an_error_not_a_panic() {
+        let small = Model::from_description(&defaults::hyper_chain(2)).unwrap();
+        let big = Model::from_description(&defaults::hyper_chain(3)).unwrap();
+        let mut data = Data::new(&small);
+        let x = vec![0.0; big.nq()];
+        let e = aba(&big, &mut data, &x, &x, &x).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                DynamicsError::Kinematics(modex_kinematics::KinematicsError::DimensionMismatch {
+                    what: "data.velocity",
+                    expected: 10,
+                    got: 7,
+                })
+            ),
+            "{e:?}"
+        );
+    }
 }

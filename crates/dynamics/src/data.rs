@@ -1,73 +1,9 @@
 //! Work buffers of the dynamics algorithms (one per thread).
 
-use glam::DMat3;
+pub use crate::articulated::ArticulatedInertia;
 use modex_kinematics::Model;
 use modex_lie::inertia::OriginInertia;
 use modex_lie::{Se3, Twist, Wrench};
-
-/// An articulated-body inertia [[A, B], [Bᵀ, D]] (symmetric 6×6 in (v, ω) order) as 3×3 blocks.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct ArticulatedInertia {
-    /// Linear–linear block A (symmetric).
-    pub a: DMat3,
-    /// Linear–angular block B.
-    pub b: DMat3,
-    /// Angular–angular block D (symmetric).
-    pub d: DMat3,
-}
-
-impl ArticulatedInertia {
-    /// From a rigid-body inertia in origin form: A = m I, B = −ĥ, D = Ī.
-    #[must_use]
-    pub fn from_rigid(i: &OriginInertia) -> Self {
-        Self {
-            a: DMat3::IDENTITY * i.mass,
-            b: -modex_lie::hat(i.first_moment),
-            d: i.inertia,
-        }
-    }
-
-    /// I ξ.
-    #[inline(always)]
-    #[must_use]
-    pub fn apply(&self, xi: &Twist) -> Wrench {
-        Wrench::new(
-            self.a * xi.v + self.b * xi.w,
-            self.b.transpose() * xi.v + self.d * xi.w,
-        )
-    }
-
-    /// Expressed in the parent frame: Ad_{X⁻¹}ᵀ I Ad_{X⁻¹} for X = parent_from_child.
-    #[inline(always)]
-    #[must_use]
-    pub fn expressed_in_parent(&self, x: &Se3) -> Self {
-        self.expressed_in_parent_with(x)
-    }
-
-    #[inline(always)]
-    pub(crate) fn expressed_in_parent_with<X: crate::motion::JointFrame>(&self, x: &X) -> Self {
-        let a = x.conjugate(self.a);
-        let b = x.conjugate(self.b);
-        let d = x.conjugate(self.d);
-        let p = modex_lie::hat(x.translation());
-        let pa = p * a;
-        // Top-right −A′p̂ + B′, bottom-right −p̂A′p̂ + p̂B′ − B′ᵀp̂ + D′.
-        let pb = p * b;
-        Self {
-            a,
-            b: b - a * p,
-            d: d - pa * p + pb + pb.transpose(),
-        }
-    }
-
-    /// In-place sum.
-    #[inline(always)]
-    pub fn add_assign(&mut self, o: &Self) {
-        self.a += o.a;
-        self.b += o.b;
-        self.d += o.d;
-    }
-}
 
 /// Work buffers of the dynamics algorithms, sized for one model (`Data::new(&model)`).
 #[derive(Clone, Debug)]
@@ -99,14 +35,12 @@ pub struct Data {
     pub(crate) body_inertia: Vec<OriginInertia>,
     /// Composite or world-frame inertias (scratch).
     pub(crate) composite: Vec<OriginInertia>,
-    /// Articulated inertias (scratch of `aba`).
-    pub(crate) articulated: Vec<ArticulatedInertia>,
-    /// Bias wrenches p^A (scratch of `aba`).
+    /// Velocity-dependent bias wrenches p_i = −ad*_{V_i}(I_i V_i) (scratch of `aba`).
     pub(crate) bias: Vec<Wrench>,
-    /// U_i = I^A_i S_i (scratch of `aba`).
-    pub(crate) u_col: Vec<Wrench>,
-    /// D_i and u_i (scratch of `aba`).
-    pub(crate) d_u: Vec<(f64, f64)>,
+    /// U_i / D_i with U_i = I^A_i S_i and D_i = S_iᵀ U_i (scratch of `aba`).
+    pub(crate) u_over_d: Vec<Wrench>,
+    /// u_i / D_i with u_i = τ_i − S_iᵀ p^A_i (scratch of `aba`).
+    pub(crate) qdd_free: Vec<f64>,
     /// World-frame joint screws (scratch).
     pub(crate) screw_world: Vec<Twist>,
     /// World-frame twists, their screw derivatives and B(V) matrices (scratch of `coriolis_matrix`).
@@ -142,10 +76,9 @@ impl Data {
                 .map(|j| OriginInertia::from(&j.inertia))
                 .collect(),
             composite: vec![OriginInertia::default(); n],
-            articulated: vec![ArticulatedInertia::default(); n],
             bias: vec![Wrench::ZERO; n],
-            u_col: vec![Wrench::ZERO; n],
-            d_u: vec![(0.0, 0.0); n],
+            u_over_d: vec![Wrench::ZERO; n],
+            qdd_free: vec![0.0; n],
             screw_world: vec![Twist::ZERO; n],
             world_scratch: vec![(Twist::ZERO, Twist::ZERO); n],
             coriolis_blocks: vec![crate::coriolis::CoriolisBlocks::default(); n],

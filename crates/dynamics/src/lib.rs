@@ -1,6 +1,7 @@
 #![doc = include_str!("../README.md")]
 
 pub mod aba;
+mod articulated;
 pub mod coriolis;
 pub mod crba;
 pub mod data;

@@ -1,5 +1,6 @@
 //! Sparse motion subspaces of axis-aligned joints: S q̇ and Sᵀ F without 6-vector products.
 
+use crate::articulated::ArticulatedInertia;
 use glam::DVec3;
 use modex_kinematics::JointMotion;
 use modex_lie::{Se3, Twist, Wrench};
@@ -28,6 +29,100 @@ pub(crate) fn project(m: JointMotion, f: &Wrench) -> f64 {
         JointMotion::PrismaticY => f.f.y,
         JointMotion::PrismaticZ => f.f.z,
     }
+}
+
+/// A joint's motion as a type: it slides along, or turns about, coordinate axis `K` of its
+/// frame. ABA's per-joint steps are monomorphised over it (one dispatch per joint and pass),
+/// so every "which coordinate" below is a compile-time constant and S, Sᵀ and V × S are a few
+/// scalar operations instead of 6-vector products with zeros (LLVM may not drop `x * 0.0`).
+pub(crate) trait Axis {
+    /// The axis: 0, 1, 2 for x, y, z.
+    const K: usize;
+    /// Whether the joint slides along e_K (else it turns about it).
+    const PRISMATIC: bool;
+    /// The same kind as a value.
+    const MOTION: JointMotion;
+    /// The plane (i, j) that a rotation about e_K turns: e_i → c e_i + s e_j.
+    const PLANE: (usize, usize) = ((Self::K + 1) % 3, (Self::K + 2) % 3);
+
+    /// ξ + S x.
+    #[inline(always)]
+    fn add_screw(xi: &Twist, x: f64) -> Twist {
+        let mut xi = *xi;
+        if Self::PRISMATIC {
+            xi.v[Self::K] += x;
+        } else {
+            xi.w[Self::K] += x;
+        }
+        xi
+    }
+
+    /// Sᵀ F.
+    #[inline(always)]
+    fn project(f: &Wrench) -> f64 {
+        if Self::PRISMATIC {
+            f.f[Self::K]
+        } else {
+            f.t[Self::K]
+        }
+    }
+
+    /// ad_V (S x) = V × S x, the velocity-product term of a joint moving at rate x: for a
+    /// revolute joint (v × x e_K, ω × x e_K), for a prismatic one (ω × x e_K, 0). Both parts
+    /// are exactly zero along e_K (and the angular part of a prismatic joint's term), which
+    /// [`ArticulatedInertia::apply_velocity_product`] relies on.
+    #[inline(always)]
+    fn velocity_product(v: &Twist, x: f64) -> Twist {
+        if Self::PRISMATIC {
+            Twist::new(cross_axis(v.w, Self::K, x), DVec3::ZERO)
+        } else {
+            Twist::new(cross_axis(v.v, Self::K, x), cross_axis(v.w, Self::K, x))
+        }
+    }
+}
+
+/// A revolute joint about e_K.
+pub(crate) struct Revolute<const K: usize>;
+/// A prismatic joint along e_K.
+pub(crate) struct Prismatic<const K: usize>;
+
+impl<const K: usize> Axis for Revolute<K> {
+    const K: usize = K;
+    const PRISMATIC: bool = false;
+    const MOTION: JointMotion = [
+        JointMotion::RevoluteX,
+        JointMotion::RevoluteY,
+        JointMotion::RevoluteZ,
+    ][K];
+}
+
+impl<const K: usize> Axis for Prismatic<K> {
+    const K: usize = K;
+    const PRISMATIC: bool = true;
+    const MOTION: JointMotion = [
+        JointMotion::PrismaticX,
+        JointMotion::PrismaticY,
+        JointMotion::PrismaticZ,
+    ][K];
+}
+
+/// a × (x e_k): two products instead of six, since e_k has a single non-zero coordinate.
+#[inline(always)]
+fn cross_axis(a: DVec3, k: usize, x: f64) -> DVec3 {
+    match k {
+        0 => DVec3::new(0.0, a.z * x, -(a.y * x)),
+        1 => DVec3::new(-(a.z * x), 0.0, a.x * x),
+        _ => DVec3::new(a.y * x, -(a.x * x), 0.0),
+    }
+}
+
+/// v rotated in the coordinate plane (i, j) by (c, s): e_i → c e_i + s e_j.
+#[inline(always)]
+pub(crate) fn rotate_in_plane(v: DVec3, (i, j): (usize, usize), c: f64, s: f64) -> DVec3 {
+    let mut r = v;
+    r[i] = c * v[i] - s * v[j];
+    r[j] = s * v[i] + c * v[j];
+    r
 }
 
 /// f_{i−1,i}(q) = M_i e^{[S_i] q}: the pose of joint frame i in its parent's frame.
@@ -187,6 +282,8 @@ impl AxisTransform {
 
 /// The two representations of f_{i−1,i}: the axis-specialised one for translation placements
 /// (every module joint) and the general `Se3`. Algorithms are written once over this trait.
+/// The `_axis` methods take the joint kind as a type ([`Axis`]): `AxisTransform` then knows
+/// its rotation axis at compile time instead of matching on it at run time.
 pub(crate) trait JointFrame: Copy {
     /// f_{i−1,i}(q).
     fn build(placement: &Se3, m: JointMotion, q: f64) -> Self;
@@ -200,6 +297,17 @@ pub(crate) trait JointFrame: Copy {
     fn conjugate(&self, m: glam::DMat3) -> glam::DMat3;
     /// R v.
     fn rotate_vector(&self, v: DVec3) -> DVec3;
+    /// f_{i−1,i}(q) for a joint of kind `A`.
+    fn build_axis<A: Axis>(placement: &Se3, q: f64) -> Self;
+    /// R v for a joint of kind `A`.
+    fn rotate_axis<A: Axis>(&self, v: DVec3) -> DVec3;
+    /// Rᵀ v for a joint of kind `A`.
+    fn rotate_back_axis<A: Axis>(&self, v: DVec3) -> DVec3;
+    /// As an `Se3`, for a joint of kind `A`.
+    fn se3_axis<A: Axis>(&self) -> Se3;
+    /// The blocks of the reduced articulated inertia I^a of a joint of kind `A` (one that
+    /// annihilates S, from `ArticulatedInertia::sub_rank_one`) conjugated by R.
+    fn rotate_reduced_axis<A: Axis>(&self, ia: &ArticulatedInertia) -> ArticulatedInertia;
     /// The translation p.
     fn translation(&self) -> DVec3;
     /// Stores it in the data's buffer for joint i.
@@ -232,6 +340,58 @@ impl JointFrame for AxisTransform {
     #[inline(always)]
     fn rotate_vector(&self, v: DVec3) -> DVec3 {
         self.rotate(v)
+    }
+    #[inline(always)]
+    fn build_axis<A: Axis>(placement: &Se3, q: f64) -> Self {
+        let t = placement.translation;
+        if A::PRISMATIC {
+            let mut p = t;
+            p[A::K] += q;
+            return Self {
+                kind: AxisKind::Translation,
+                c: 1.0,
+                s: 0.0,
+                p,
+            };
+        }
+        let (s, c) = modex_lie::trig::sin_cos(q);
+        let kind = [AxisKind::RotX, AxisKind::RotY, AxisKind::RotZ][A::K];
+        Self { kind, c, s, p: t }
+    }
+    #[inline(always)]
+    fn rotate_axis<A: Axis>(&self, v: DVec3) -> DVec3 {
+        if A::PRISMATIC {
+            v
+        } else {
+            rotate_in_plane(v, A::PLANE, self.c, self.s)
+        }
+    }
+    #[inline(always)]
+    fn rotate_back_axis<A: Axis>(&self, v: DVec3) -> DVec3 {
+        if A::PRISMATIC {
+            v
+        } else {
+            rotate_in_plane(v, A::PLANE, self.c, -self.s)
+        }
+    }
+    #[inline(always)]
+    fn se3_axis<A: Axis>(&self) -> Se3 {
+        // R e_i = c e_i + s e_j, R e_j = −s e_i + c e_j, R e_K = e_K.
+        let mut r = glam::DMat3::IDENTITY;
+        if !A::PRISMATIC {
+            let (i, j) = A::PLANE;
+            (r.col_mut(i)[i], r.col_mut(i)[j]) = (self.c, self.s);
+            (r.col_mut(j)[i], r.col_mut(j)[j]) = (-self.s, self.c);
+        }
+        Se3::from_rotation_translation(r, self.p)
+    }
+    #[inline(always)]
+    fn rotate_reduced_axis<A: Axis>(&self, ia: &ArticulatedInertia) -> ArticulatedInertia {
+        if A::PRISMATIC {
+            *ia
+        } else {
+            ia.reduced_rotated_about_joint(A::PLANE, self.c, self.s)
+        }
     }
     #[inline(always)]
     fn translation(&self) -> DVec3 {
@@ -273,6 +433,26 @@ impl JointFrame for Se3 {
         self.rotation * v
     }
     #[inline(always)]
+    fn build_axis<A: Axis>(placement: &Se3, q: f64) -> Self {
+        parent_from_joint(placement, false, A::MOTION, q)
+    }
+    #[inline(always)]
+    fn rotate_axis<A: Axis>(&self, v: DVec3) -> DVec3 {
+        self.rotation * v
+    }
+    #[inline(always)]
+    fn rotate_back_axis<A: Axis>(&self, v: DVec3) -> DVec3 {
+        self.rotation.transpose() * v
+    }
+    #[inline(always)]
+    fn se3_axis<A: Axis>(&self) -> Se3 {
+        *self
+    }
+    #[inline(always)]
+    fn rotate_reduced_axis<A: Axis>(&self, ia: &ArticulatedInertia) -> ArticulatedInertia {
+        ia.rotated(&self.rotation)
+    }
+    #[inline(always)]
     fn translation(&self) -> DVec3 {
         self.translation
     }
@@ -284,6 +464,23 @@ impl JointFrame for Se3 {
     fn load(data: &crate::data::Data, i: usize) -> Self {
         data.parent_from_joint[i]
     }
+}
+
+/// Ad_{X⁻¹} ξ = (Rᵀ(v − p × ω), Rᵀ ω) for a joint of kind `A`.
+#[inline(always)]
+pub(crate) fn inverse_act_axis<X: JointFrame, A: Axis>(x: &X, xi: &Twist) -> Twist {
+    Twist::new(
+        x.rotate_back_axis::<A>(xi.v - x.translation().cross(xi.w)),
+        x.rotate_back_axis::<A>(xi.w),
+    )
+}
+
+/// Ad_{X⁻¹}ᵀ F = (R f, R τ + p × R f) for a joint of kind `A`: a child-frame wrench in the
+/// parent frame.
+#[inline(always)]
+pub(crate) fn act_wrench_axis<X: JointFrame, A: Axis>(x: &X, f: &Wrench) -> Wrench {
+    let ff = x.rotate_axis::<A>(f.f);
+    Wrench::new(ff, x.rotate_axis::<A>(f.t) + x.translation().cross(ff))
 }
 
 /// An origin-form inertia of the child frame expressed in the parent frame of X:

@@ -86,7 +86,10 @@ fn check(text: &str) {
         Ok(_) => {}
         Err(e) => {
             let msg = e.to_string();
-            assert!(msg.contains("fuzz.toml"), "error without the file name: {msg}");
+            assert!(
+                msg.contains("fuzz.toml"),
+                "error without the file name: {msg}"
+            );
         }
     }
 }
