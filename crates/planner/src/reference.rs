@@ -114,7 +114,9 @@ pub struct Reference {
 /// Points at uniform arc length along a polyline (ends kept), at most `spacing` apart.
 fn resample(points: &[DVec3], spacing: f64) -> Vec<DVec3> {
     let length: f64 = points.windows(2).map(|w| (w[1] - w[0]).length()).sum();
-    let n = ((length / spacing).ceil() as usize).max(1);
+    // At least two spans: a rest-to-rest profile over one span would have zero speed at
+    // both of its ends and never finish.
+    let n = ((length / spacing).ceil() as usize).max(2);
     let step = length / n as f64;
     let mut out = Vec::with_capacity(n + 1);
     out.push(points[0]);

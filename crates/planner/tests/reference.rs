@@ -167,4 +167,14 @@ fn start_speed_is_kept_when_the_limits_allow() {
     let still = Reference::along(&points[..1], id, points[0], id, 0.0, 0.0, &timing).unwrap();
     assert_eq!(still.duration(), 0.0);
     assert!((still.sample(1.0).position - points[0]).length() < 1e-15);
+    // A path shorter than one resampling spacing, from rest, still ends (in finite time, at
+    // its end point).
+    let tiny = [points[0], points[0] + DVec3::new(1e-4, 0.0, 0.0)];
+    let short = Reference::along(&tiny, id, tiny[1], id, 0.0, 0.0, &timing).unwrap();
+    assert!(
+        short.duration().is_finite() && short.duration() > 0.0,
+        "{}",
+        short.duration()
+    );
+    assert!((short.sample(short.end_time()).position - tiny[1]).length() < 1e-12);
 }

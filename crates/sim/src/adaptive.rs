@@ -152,29 +152,41 @@ pub fn integrate_adaptive(
     let mut state = plant.state();
     y[..n].copy_from_slice(&state.q);
     y[n..].copy_from_slice(&state.qd);
-    let mut deriv = |t: f64, y: &[f64], out: &mut [f64]| -> Result<(), SimError> {
+    // Ok(false): the state or torque was not finite (a status, not an error).
+    let mut deriv = |t: f64, y: &[f64], out: &mut [f64]| -> Result<bool, SimError> {
         let (q, qd) = y.split_at(n);
         torque(t, q, qd, &mut tau);
+        if y.iter().chain(&tau).any(|v| !v.is_finite()) {
+            return Ok(false);
+        }
         let qdd = aba(model, &mut data, q, qd, &tau)?;
         out[..n].copy_from_slice(qd);
         out[n..].copy_from_slice(qdd);
-        Ok(())
+        Ok(out.iter().all(|v| v.is_finite()))
     };
     let mut t = state.time;
     let mut h = options.initial_step.min(options.max_step);
     let (mut accepted, mut rejected) = (0usize, 0usize);
     let mut status = AdaptiveStatus::Reached;
-    deriv(t, &y, &mut k[0])?;
-    while t < t_end {
+    if !deriv(t, &y, &mut k[0])? {
+        status = AdaptiveStatus::NonFinite;
+    }
+    let mut last_nonfinite = false;
+    while status == AdaptiveStatus::Reached && t < t_end {
         if accepted + rejected >= options.max_steps {
             status = AdaptiveStatus::MaxSteps;
             break;
         }
         if h < options.min_step {
-            status = AdaptiveStatus::StepTooSmall;
+            status = if last_nonfinite {
+                AdaptiveStatus::NonFinite
+            } else {
+                AdaptiveStatus::StepTooSmall
+            };
             break;
         }
         let h_try = h.min(t_end - t);
+        let mut finite = true;
         for s in 1..7 {
             for i in 0..2 * n {
                 let mut acc = y[i];
@@ -183,7 +195,17 @@ pub fn integrate_adaptive(
                 }
                 trial[i] = acc;
             }
-            deriv(t + C[s] * h_try, &trial, &mut k[s])?;
+            if !deriv(t + C[s] * h_try, &trial, &mut k[s])? {
+                finite = false;
+                break;
+            }
+        }
+        last_nonfinite = !finite;
+        if !finite {
+            // A stage left the finite numbers: retry smaller, as for a large error estimate.
+            rejected += 1;
+            h = 0.2 * h_try;
+            continue;
         }
         // trial holds the 5th-order solution (stage 7 is evaluated at it: FSAL).
         let mut err = 0.0_f64;

@@ -198,8 +198,16 @@ pub fn run_closed_loop(
     };
     // Times come from the integer step count (t = steps·h), not from an accumulated sum, so
     // a run resumed from a saved state sees bit-identical reference and disturbance times.
+    // That needs a plant advanced only by steps of this h: refuse one whose clock disagrees.
     let step0 = plant.steps();
     let time_of = |step: u64| step as f64 * options.step;
+    if (plant.time() - time_of(step0)).abs() > 0.5 * options.step {
+        return Err(SimError::InvalidParameter {
+            field: "plant time".into(),
+            value: plant.time(),
+            allowed: "steps × options.step: a closed loop continues a plant advanced only by fixed steps of its h",
+        });
+    }
     let mut status = RunStatus::Completed;
     let mut samples = 0u64;
     'run: for k in 0..total_samples {
@@ -268,8 +276,10 @@ pub fn run_closed_loop(
             }
         }
         let log_now = options.log_every > 0 && k.is_multiple_of(options.log_every as u64);
+        // τ_d at the sample instant, once: the first plant sub-step uses it and the log records
+        // it (a stateful source is never asked twice for one instant).
+        disturbance.torque(t, &mut tau_d);
         if log_now {
-            disturbance.torque(t, &mut tau_d);
             log.push(LogRow {
                 time: t,
                 q: q_meas.clone(),
@@ -281,8 +291,10 @@ pub fn run_closed_loop(
             });
         }
         let u = &out.tau;
-        for _ in 0..options.substeps {
-            disturbance.torque(time_of(plant.steps()), &mut tau_d);
+        for sub in 0..options.substeps {
+            if sub > 0 {
+                disturbance.torque(time_of(plant.steps()), &mut tau_d);
+            }
             for i in 0..n {
                 tau_net[i] = u[i] - tau_d[i];
             }

@@ -254,3 +254,59 @@ fn a_step_does_not_allocate() {
     });
     assert_eq!(n, 0);
 }
+
+#[test]
+fn adaptive_integration_reports_a_blow_up_as_a_status_and_keeps_its_progress() {
+    let model = seven_dof();
+    let mut plant = Plant::new(&model, &Q0, &QD0).unwrap();
+    // A torque that turns NaN after 0.1 s.
+    let report = integrate_adaptive(
+        &mut plant,
+        1.0,
+        &AdaptiveOptions::default(),
+        |t, _, _, tau| tau.fill(if t > 0.1 { f64::NAN } else { 0.0 }),
+    )
+    .unwrap();
+    assert_eq!(report.status, AdaptiveStatus::NonFinite, "{report:?}");
+    // The accepted progress up to the blow-up is kept in the plant, finite.
+    assert!(
+        plant.time() > 0.09 && plant.time() <= 0.1 + 1e-12,
+        "t = {}",
+        plant.time()
+    );
+    assert!(plant.q().iter().all(|v| v.is_finite()));
+}
+
+#[test]
+fn a_closed_loop_refuses_a_plant_with_a_foreign_clock() {
+    use modex_sim::{CosineReference, LoopOptions, NoDisturbance, run_closed_loop};
+    let desc = modex_kinematics::module::defaults::hyper_chain(1);
+    let model = Model::from_description(&desc).unwrap();
+    let mut plant = Plant::new(&model, &[0.0; 4], &[0.0; 4]).unwrap();
+    // Advanced at another step: steps·h no longer equals the plant's time.
+    plant
+        .step(Integrator::SemiImplicitEuler, 1e-3, &[0.0; 4])
+        .unwrap();
+    let mut smc = modex_control::Smc::new(
+        &model,
+        modex_control::SmcParams {
+            sliding_slope: vec![5.0; 4],
+            switching_gain: vec![1.0; 4],
+            switching: modex_control::SwitchingFunction::Sign,
+        },
+    )
+    .unwrap();
+    let reference = CosineReference {
+        amplitude: vec![0.0; 4],
+        period: 1.0,
+    };
+    let err = run_closed_loop(
+        &mut plant,
+        &mut smc,
+        &reference,
+        &mut NoDisturbance,
+        &LoopOptions::continuous(0.01),
+    )
+    .unwrap_err();
+    assert!(err.to_string().contains("plant time"), "{err}");
+}

@@ -470,13 +470,21 @@ pub fn run(dir: &Path) -> Result<Experiment, String> {
             .collect::<Vec<_>>()
             .join(", ")
     };
-    let converged_zero = smc_p < 1e-4 && lb_p < 1e-4;
+    // The claim holds when both runs complete, neither error goes to zero, and the tool sits
+    // inside the 4 mm sphere about the goal with that error remaining.
+    let both_completed = smc.report.completed() && law_b.report.completed();
     let goal_err = |r: &DynamicRun| -> Result<f64, String> {
         let last = r.report.log.last().ok_or("empty log")?;
         let actual = tool_pose(&seeded, &last.q).map_err(|e| e.to_string())?;
         Ok((actual.translation - scenario.goal.pose.translation).length())
     };
     let smc_goal = goal_err(smc)?;
+    let lb_goal = goal_err(law_b)?;
+    let no_convergence = both_completed
+        && smc_p >= 1e-4
+        && lb_p >= 1e-4
+        && smc_goal <= scenario.goal_reached
+        && lb_goal <= scenario.goal_reached;
     let claims = vec![
         Claim::new(
             "E9-similar",
@@ -514,16 +522,19 @@ pub fn run(dir: &Path) -> Result<Experiment, String> {
         Claim::new(
             "E9-no-convergence",
             "neither controller converges to zero error; a constant error remains once the EE is within 4 mm of the goal",
-            if !converged_zero {
+            if no_convergence {
                 "reproduced"
             } else {
                 "not reproduced"
             },
             format!(
-                "final tracking errors {:.3} mm (SMC) and {:.3} mm (law B); the SMC tool ends {:.2} mm from the goal (the goal lies on the workspace boundary: the IK's own final main-task error is {:.2} mm / {:.4} rad)",
+                "final tracking errors {:.3} mm (SMC) and {:.3} mm (law B); the tools end {:.2} mm (SMC) and {:.2} mm (law B) from the goal, within the {:.0} mm sphere: {} (the goal lies on the workspace boundary: the IK's own final main-task error is {:.2} mm / {:.4} rad)",
                 1000.0 * smc_p,
                 1000.0 * lb_p,
                 1000.0 * smc_goal,
+                1000.0 * lb_goal,
+                1000.0 * scenario.goal_reached,
+                smc_goal <= scenario.goal_reached && lb_goal <= scenario.goal_reached,
                 1000.0 * kin.final_error.0,
                 kin.final_error.1
             ),

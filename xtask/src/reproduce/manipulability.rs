@@ -180,11 +180,21 @@ pub fn run(model: &Model, dir: &Path) -> Result<Experiment, String> {
         3,
     )?;
 
+    // A printed number counts as reproduced within 10 %; none is (SPEC E5).
+    let close = |ours: &[f64], paper: &[f64]| {
+        ours.iter()
+            .zip(paper)
+            .all(|(a, b)| ((a - b) / b).abs() <= 0.10)
+    };
+    let verdict = |ok: bool| if ok { "reproduced" } else { "not reproduced" };
+    let eq28 = close(&st, &PAPER_TRANSLATIONAL);
+    let eq29 = close(&sr, &PAPER_ROTATIONAL);
+    let eq30 = close(&[s_mm.inverse_condition_number], &[PAPER_INVERSE_CONDITION]);
     let claims = vec![
         Claim::new(
             "E5-eq28",
             "translational ellipsoid 8.00e-5 X² + 1.99e-5 Y² + 0.001 Z² ≤ 1 (eq. 28)",
-            "not reproduced",
+            verdict(eq28),
             format!(
                 "ours (J_s, mm, q*): diagonal {:.3e}, {:.3e}, {:.3e} (ratio to printed {:.2?}); same order of magnitude only, and the matrix is not diagonal; with the tip Jacobian {:.3e}, {:.3e}, {:.3e}",
                 st[0],
@@ -199,7 +209,7 @@ pub fn run(model: &Model, dir: &Path) -> Result<Experiment, String> {
         Claim::new(
             "E5-eq29",
             "rotational ellipsoid 1.0822 θX² + 0.5564 θY² + 0.6506 θZ² ≤ 1 (eq. 29)",
-            "not reproduced",
+            verdict(eq29),
             format!(
                 "ours: diagonal {:.3}, {:.3}, {:.3}, off-diagonal xy {:.3}; these depend on the joint angles only, so the printed configuration (or Jacobian) is not the one used",
                 sr[0],
@@ -211,7 +221,7 @@ pub fn run(model: &Model, dir: &Path) -> Result<Experiment, String> {
         Claim::new(
             "E5-eq30",
             "condition number C̃ = σ̃₁/σ̃₆ = 1.5e-5 (eq. 30; the value is 1/κ, SPEC D2.7)",
-            "not reproduced",
+            verdict(eq30),
             format!(
                 "ours 1/κ(J̃_s, mm) = {:.2e}, 1/κ(J̃_t, mm) = {:.2e}: order of magnitude only; κ of the translational block is unit-free: {:.6} (mm) vs {:.6} (m)",
                 s_mm.inverse_condition_number,

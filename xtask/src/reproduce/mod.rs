@@ -109,7 +109,22 @@ pub fn config_fingerprint() -> String {
         text.push('\n');
         text.push_str(body);
     }
-    format!("{:016x}", crate::bench::fnv1a(text.as_bytes()))
+    // The scenario files the planning experiments read from the fixtures folder.
+    let scenarios = crate::output::workspace_root().join("fixtures/scenarios");
+    let mut files: Vec<std::path::PathBuf> = ["", "local-minima"]
+        .iter()
+        .filter_map(|d| std::fs::read_dir(scenarios.join(d)).ok())
+        .flatten()
+        .filter_map(Result::ok)
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    for f in files {
+        text.push_str(&f.display().to_string());
+        text.push_str(&std::fs::read_to_string(&f).unwrap_or_default());
+    }
+    format!("{:016x}", modex_design_opt::sweep::fnv1a64(text.as_bytes()))
 }
 
 /// Refuses an output folder that holds results of another configuration (or files that are

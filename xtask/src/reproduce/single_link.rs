@@ -238,6 +238,8 @@ pub fn run(dir: &Path) -> Result<Experiment, String> {
     let c1 = (0..3).all(|j| last(law_b, j) < last(smc, j));
     let c2_larger_start = (0..3).all(|j| first(law_b, j) > first(smc, j));
     let c2_converge = (0..3).all(|j| last(law_b, j) < 0.1 * first(law_b, j));
+    // "SMC errors do not converge properly": its last cycle is not much better than its first.
+    let c2_smc_stuck = (0..3).any(|j| last(smc, j) > 0.5 * first(smc, j));
     let c3 = (0..3).all(|j| law_b.joints[j].robust_tv_rate < smc.joints[j].robust_tv_rate);
     let ts = options(false, 0).control_period();
     let conc: Vec<(f64, f64)> = law_b
@@ -256,7 +258,12 @@ pub fn run(dir: &Path) -> Result<Experiment, String> {
         Claim::new(
             "E8-C1",
             "BELBIC-SMC gives smaller tracking errors than SMC (Fig. 16)",
-            verdict(c1),
+            // Only law B (a deviation) completes, so a success could only be under assumptions.
+            if c1 {
+                "reproduced under stated assumptions"
+            } else {
+                "not reproduced"
+            },
             format!(
                 "last-cycle RMS(e): SMC {}, law B {}, law A {}",
                 fmt3(&|j| last(smc, j)),
@@ -271,15 +278,13 @@ pub fn run(dir: &Path) -> Result<Experiment, String> {
         Claim::new(
             "E8-C2",
             "BELBIC-SMC starts with larger errors that converge to zero through learning; SMC's do not converge",
-            if c2_larger_start && c2_converge {
-                "reproduced"
-            } else if c2_larger_start {
+            if c2_larger_start && c2_converge && c2_smc_stuck {
                 "reproduced under stated assumptions"
             } else {
                 "not reproduced"
             },
             format!(
-                "law B first/last-cycle RMS {} → {}; SMC {} → {}; larger start: {c2_larger_start}, converges (last < 0.1·first): {c2_converge}{}",
+                "law B first/last-cycle RMS {} → {}; SMC {} → {}; larger start: {c2_larger_start}, law B converges (last < 0.1·first): {c2_converge}, SMC stuck (last > 0.5·first on a joint): {c2_smc_stuck}{}",
                 fmt3(&|j| first(law_b, j)),
                 fmt3(&|j| last(law_b, j)),
                 fmt3(&|j| first(smc, j)),

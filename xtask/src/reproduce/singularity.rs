@@ -180,14 +180,15 @@ const TABLE2: [(&str, Row); 12] = [
     ),
 ];
 
-/// Rows whose conditions name θ₂ (all but 6) — spurious: rank does not depend on θ₂.
+/// Rows whose conditions fix θ₂ (SPEC D2.6 (a): rows 1–5 and 7–12; row 6 only excludes values)
+/// — spurious: rank does not depend on θ₂.
 fn names_theta2(row: usize) -> bool {
-    row != 6
+    !TABLE2[row].0.starts_with("θ2≠")
 }
 
 /// Whether a row uses "±" (then both signs are instantiated).
 fn has_sign(row: usize) -> bool {
-    row <= 5
+    TABLE2[row].0.contains('±')
 }
 
 struct Instance {

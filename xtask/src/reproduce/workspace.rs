@@ -297,11 +297,20 @@ pub fn run(model: &Model, dir: &Path) -> Result<Experiment, String> {
     write_atomic(&dir.join("arms.csv"), csv.as_bytes())?;
 
     let rel = |v: f64, a: f64| (v - a) / a;
+    let verdict = |ok: bool, yes: &'static str| if ok { yes } else { "not reproduced" };
+    let shapes_ok =
+        sphere_residual < 1e-9 && arc_off_plane < 1e-12 && (cap_angle - 45.0).abs() < 0.5;
+    // SPEC check 47: within 5 % of the analytic volume.
+    let volume_ok = rel(v40.volume, analytic(0.04)).abs() <= 0.05;
+    let symmetric_ok = module_iou > jpl_link_iou && module_iou >= 0.97;
+    let smaller_ok = ours.volume.volume < theirs.volume.volume;
+    let xy_ok = ours.iou[2] >= 0.97 && ours.iou[2] > theirs.iou[2];
+    let yz_ok = ours.areas[2] < theirs.areas[2] && ours.mirror_yz >= 0.9;
     let claims = vec![
         Claim::new(
             "E6-shapes",
             "one module's workspace progresses arc (pitch) → hemispherical shell (pitch + roll) → cylinder-like solid (all three) (Fig. 18)",
-            "reproduced under stated assumptions",
+            verdict(shapes_ok, "reproduced under stated assumptions"),
             format!(
                 "arc and shell lie on the r = 180 mm sphere to {sphere_residual:.1e} m, the arc in the x-z plane to {arc_off_plane:.1e} m; the shell is a cap of half-angle {cap_angle:.2}° (not a full hemisphere); the solid is the cap swept along the 30 mm stroke"
             ),
@@ -309,7 +318,7 @@ pub fn run(model: &Model, dir: &Path) -> Result<Experiment, String> {
         Claim::new(
             "E6-volume",
             "module workspace volume 0.5πr²·stroke (closed form W(1), Reading G)",
-            "reproduced",
+            verdict(volume_ok, "reproduced"),
             format!(
                 "r = 40 mm: {:.2} cm³ (1 mm voxels, N = {}) vs {:.2} cm³ ({:+.1} %); r = 180 mm: {:.0} cm³ (2 mm voxels, N = {}) vs {:.0} cm³ ({:+.1} %)",
                 v40.volume * 1e6,
@@ -325,7 +334,7 @@ pub fn run(model: &Model, dir: &Path) -> Result<Experiment, String> {
         Claim::new(
             "E7-symmetric-module",
             "the 3-DOF module's workspace is symmetric about its axis, a JPL 2-DOF link's is not (Fig. 19)",
-            "reproduced",
+            verdict(symmetric_ok, "reproduced"),
             format!(
                 "x-y IoU under a 45° rotation (5 mm pixels): module {module_iou:.3}, JPL link {jpl_link_iou:.3}"
             ),
@@ -333,7 +342,7 @@ pub fn run(model: &Model, dir: &Path) -> Result<Experiment, String> {
         Claim::new(
             "E7-smaller",
             "the proposed arm's workspace is smaller than the JPL serpentine arm's",
-            "reproduced",
+            verdict(smaller_ok, "reproduced"),
             format!(
                 "{:.0} cm³ vs {:.0} cm³ (5 mm voxels, N = {ARM_SAMPLES}; converged: {} / {}; the JPL volume still grows with N: {:.0} at 2N)",
                 ours.volume.volume * 1e6,
@@ -346,7 +355,7 @@ pub fn run(model: &Model, dir: &Path) -> Result<Experiment, String> {
         Claim::new(
             "E7-xy",
             "the x-y projections are similar and elliptic, but only the proposed one is fully symmetric about z",
-            "reproduced under stated assumptions",
+            verdict(xy_ok, "reproduced under stated assumptions"),
             format!(
                 "IoU at 15/30/45°: proposed {:.3}/{:.3}/{:.3}, JPL {:.3}/{:.3}/{:.3}; the proposed projection is a disc (exactly axisymmetric: ξ2 rotates about z0), so 'elliptic' can only describe the JPL one; x-y areas {:.0} vs {:.0} cm²",
                 ours.iou[0],
@@ -362,7 +371,7 @@ pub fn run(model: &Model, dir: &Path) -> Result<Experiment, String> {
         Claim::new(
             "E7-yz",
             "the proposed y-z projection is smaller but generally symmetric",
-            "reproduced",
+            verdict(yz_ok, "reproduced"),
             format!(
                 "y-z areas {:.0} vs {:.0} cm²; mirror IoU (y → −y, 5 mm pixels) proposed {:.3}, JPL {:.3}",
                 ours.areas[2] * 1e4,
