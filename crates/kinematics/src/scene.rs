@@ -306,7 +306,27 @@ pub fn link_obstacle_distance(
     k: usize,
     o: usize,
 ) -> Result<LinkDistance, KinematicsError> {
-    let (a, b) = capsule_segment(model, data, k)?;
+    let segment = capsule_segment(model, data, k)?;
+    link_obstacle_distance_from_segment(model, scene, k, segment, o)
+}
+
+/// [`link_obstacle_distance`] for capsule `k` whose axis segment `(a, b)` the caller already has
+/// from [`capsule_segment`] (callers querying many obstacles compute it once per capsule).
+pub fn link_obstacle_distance_from_segment(
+    model: &Model,
+    scene: &Scene,
+    k: usize,
+    (a, b): (DVec3, DVec3),
+    o: usize,
+) -> Result<LinkDistance, KinematicsError> {
+    let capsule = model
+        .capsules
+        .get(k)
+        .ok_or(KinematicsError::IndexOutOfRange {
+            what: "capsule",
+            index: k,
+            len: model.capsules.len(),
+        })?;
     let obstacle = scene
         .obstacles
         .get(o)
@@ -315,7 +335,7 @@ pub fn link_obstacle_distance(
             index: o,
             len: scene.obstacles.len(),
         })?;
-    let radius = model.capsules[k].radius;
+    let radius = capsule.radius;
     // Balls and capsules have exact closed forms (SPEC §2.6); other shapes go through parry.
     let core = match &obstacle.shape {
         ObstacleShape::Ball { radius: rho } => {

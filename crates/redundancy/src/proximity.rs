@@ -4,14 +4,14 @@
 //! the centre of a ball that contains the obstacle, minus both radii. A pair whose bound is
 //! above the activation range cannot be active (nor in the hysteresis band), so its exact
 //! distance is only computed when it might still be the smallest one; the exact distances
-//! come from `modex_kinematics::scene::link_obstacle_distance`. The reported minimum is
+//! come from `modex_kinematics::scene::link_obstacle_distance_from_segment`. The reported minimum is
 //! exact: pairs are taken in order of their bound until the bound exceeds the smallest exact
 //! distance found.
 
 use crate::error::RedundancyError;
 use glam::DVec3;
 use modex_kinematics::scene::{
-    LinkDistance, ObstacleShape, Scene, capsule_segment, link_obstacle_distance,
+    LinkDistance, ObstacleShape, Scene, capsule_segment, link_obstacle_distance_from_segment,
 };
 use modex_kinematics::{Data, Model};
 
@@ -92,7 +92,7 @@ impl Proximity {
         let mut best = f64::INFINITY;
         for pair in 0..self.lower.len() {
             if self.lower[pair] <= range + SLACK {
-                best = best.min(self.compute(model, data, scene, pair)?);
+                best = best.min(self.compute(model, scene, pair)?);
             }
         }
         loop {
@@ -101,7 +101,7 @@ impl Proximity {
                 .min_by(|&a, &b| self.lower[a].total_cmp(&self.lower[b]));
             match next {
                 Some(p) if self.lower[p] < best + SLACK => {
-                    best = best.min(self.compute(model, data, scene, p)?);
+                    best = best.min(self.compute(model, scene, p)?);
                 }
                 _ => return Ok(best),
             }
@@ -111,15 +111,16 @@ impl Proximity {
     fn compute(
         &mut self,
         model: &Model,
-        data: &Data,
         scene: &Scene,
         pair: usize,
     ) -> Result<f64, RedundancyError> {
-        let d = link_obstacle_distance(
+        let k = pair / self.obstacles;
+        // The segments of this update, not recomputed per pair.
+        let d = link_obstacle_distance_from_segment(
             model,
-            data,
             scene,
-            pair / self.obstacles,
+            k,
+            self.segments[k],
             pair % self.obstacles,
         )?;
         self.exact[pair] = Some(self.distances.len());
