@@ -5,9 +5,11 @@
 use crate::figures::{Panel, Series, panels};
 use crate::output::{write_atomic, write_json};
 use crate::reproduce::{Claim, Experiment};
+use modex_design_opt::sweep::run_all;
 use modex_dynamics::perturb::{ParameterFactors, perturbed_model};
 use modex_kinematics::Model;
 use modex_sim::e8::{self, CONTROLLERS, DURATION, PERIOD, options};
+use modex_sim::monte_carlo::{MonteCarloRun, SingleLinkMonteCarlo, SingleLinkMonteCarloConfig};
 use modex_sim::{CosineReference, JointReference, RunReport, RunStatus};
 use rayon::prelude::*;
 use serde_json::{Value, json};
@@ -92,19 +94,15 @@ pub fn run(dir: &Path) -> Result<Experiment, String> {
     );
     let bl = by("smc-boundary-layer")?;
 
-    // Monte Carlo over 20 seeded ±10 % draws: SMC and Law B.
-    let draws: Vec<(u64, &str)> = (0..DRAWS)
-        .flat_map(|s| ["smc-sign", "belbic-smc-law-b", "belbic-smc-law-a"].map(|l| (s, l)))
-        .collect();
-    let mc: Vec<(u64, String, RunReport)> = draws
-        .par_iter()
-        .map(|&(seed, label)| {
-            let truth = perturbed_model(&desc, &ParameterFactors::seeded(3, WORST_CASE, seed))
-                .map_err(|e| e.to_string())?;
-            simulate(label, &truth, &nominal, &options(false, 0))
-                .map(|r| (seed, label.to_string(), r))
-        })
-        .collect::<Result<_, String>>()?;
+    // Monte Carlo over 20 seeded ±10 % draws (seeds 0..20): the library sweep `robustness`
+    // runs at a larger size.
+    let mc_labels = ["smc-sign", "belbic-smc-law-b", "belbic-smc-law-a"];
+    let mc_config =
+        SingleLinkMonteCarloConfig::e8(&mc_labels, DRAWS, 0).map_err(|e| e.to_string())?;
+    let mc: Vec<MonteCarloRun> =
+        run_all(&SingleLinkMonteCarlo::new(mc_config).map_err(|e| e.to_string())?)
+            .map_err(|e| e.to_string())?;
+    let completed = |r: &MonteCarloRun| matches!(r.status, RunStatus::Completed);
 
     // Figures 15–17 from the logs.
     let reference = CosineReference::e8();
@@ -252,7 +250,7 @@ pub fn run(dir: &Path) -> Result<Experiment, String> {
     let law_a_diverged = !law_a.completed();
     let mc_law_a_diverged = mc
         .iter()
-        .filter(|(_, l, r)| l == "belbic-smc-law-a" && !r.completed())
+        .filter(|r| r.controller == "belbic-smc-law-a" && !completed(r))
         .count();
     let claims = vec![
         Claim::new(
@@ -339,12 +337,12 @@ pub fn run(dir: &Path) -> Result<Experiment, String> {
             ),
         ),
     ];
-    let mc_summary: Vec<Value> = ["smc-sign", "belbic-smc-law-b", "belbic-smc-law-a"]
+    let mc_summary: Vec<Value> = mc_labels
         .iter()
         .map(|label| {
-            let runs: Vec<&RunReport> = mc.iter().filter(|(_, l, _)| l == label).map(|(_, _, r)| r).collect();
-            let done: Vec<&&RunReport> = runs.iter().filter(|r| r.completed()).collect();
-            let stat = |j: usize, f: &dyn Fn(&RunReport) -> f64| {
+            let runs: Vec<&MonteCarloRun> = mc.iter().filter(|r| r.controller == *label).collect();
+            let done: Vec<&&MonteCarloRun> = runs.iter().filter(|r| completed(r)).collect();
+            let stat = |j: usize, f: &dyn Fn(&MonteCarloRun) -> f64| {
                 let v: Vec<f64> = done.iter().map(|r| f(r)).collect();
                 let mean = v.iter().sum::<f64>() / v.len().max(1) as f64;
                 json!({"min": v.iter().copied().fold(f64::INFINITY, f64::min), "mean": mean, "max": v.iter().copied().fold(f64::NEG_INFINITY, f64::max), "joint": j + 1})

@@ -32,8 +32,9 @@ impl LengthUnit {
     }
 }
 
-/// Yoshikawa's manipulability w = √det(J Jᵀ) of an unscaled 6×n Jacobian (0 when singular,
-/// and exactly 0 with fewer than 6 columns, where the determinant would be rounding noise).
+/// Yoshikawa's manipulability w = √det(J Jᵀ) of an unscaled 6×n Jacobian: exactly 0 with fewer
+/// than 6 columns; at a singular configuration with n ≥ 6 it is rounding-level (≈ √ε·σ_max³),
+/// not exactly 0 — test singularity with `analysis::singularity::rank`.
 #[must_use]
 pub fn yoshikawa(jacobian: &[Twist]) -> f64 {
     if jacobian.len() < 6 {
