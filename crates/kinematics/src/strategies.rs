@@ -120,3 +120,63 @@ pub fn model_and_state(max_modules: usize) -> impl Strategy<Value = (Model, Vec<
             })
     })
 }
+
+/// One edit of a text file: delete, insert or replace a byte range (positions are taken
+/// modulo the length, at char boundaries, by [`apply_text_edits`]).
+#[derive(Clone, Debug)]
+pub enum TextEdit {
+    /// Delete `n` bytes at a position.
+    Delete(usize, usize),
+    /// Insert a string at a position.
+    Insert(usize, String),
+    /// Replace `n` bytes at a position by a string.
+    Replace(usize, usize, String),
+}
+
+/// Random edits of TOML input files for loader fuzzing: the tokens that matter to TOML and to
+/// numbers (NaN, overflow, brackets, quotes), the file kind's own `keys` (e.g. `"repeat = -1"`),
+/// and random printable text.
+pub fn toml_text_edit(keys: &'static [&'static str]) -> impl Strategy<Value = TextEdit> {
+    let common = [
+        "=", "[", "]]", "\"", "\n", "-1e309", "nan", "inf", "0", "1e-300",
+    ];
+    let fixed: Vec<String> = common.iter().chain(keys).map(|s| s.to_string()).collect();
+    let token = prop_oneof![proptest::sample::select(fixed), "[ -~]{0,12}", "\\PC{0,4}",];
+    prop_oneof![
+        (any::<usize>(), 0usize..40).prop_map(|(a, n)| TextEdit::Delete(a, n)),
+        (any::<usize>(), token.clone()).prop_map(|(a, t)| TextEdit::Insert(a, t)),
+        (any::<usize>(), 0usize..20, token).prop_map(|(a, n, t)| TextEdit::Replace(a, n, t)),
+    ]
+}
+
+/// `text` with `edits` applied in order.
+#[must_use]
+pub fn apply_text_edits(text: &str, edits: &[TextEdit]) -> String {
+    let mut s = text.to_string();
+    let boundary = |s: &str, at: usize| -> usize {
+        let mut i = if s.is_empty() { 0 } else { at % (s.len() + 1) };
+        while !s.is_char_boundary(i) {
+            i -= 1;
+        }
+        i
+    };
+    for e in edits {
+        match e {
+            TextEdit::Delete(a, n) => {
+                let i = boundary(&s, *a);
+                let j = boundary(&s, i + n);
+                s.replace_range(i..j.max(i), "");
+            }
+            TextEdit::Insert(a, t) => {
+                let i = boundary(&s, *a);
+                s.insert_str(i, t);
+            }
+            TextEdit::Replace(a, n, t) => {
+                let i = boundary(&s, *a);
+                let j = boundary(&s, i + n);
+                s.replace_range(i..j.max(i), t);
+            }
+        }
+    }
+    s
+}
