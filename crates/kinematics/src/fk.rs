@@ -86,110 +86,77 @@ pub fn tool_pose(model: &Model, q: &[f64]) -> Result<Se3, KinematicsError> {
 /// Rows of configurations evaluated together by [`tool_positions`] (one SIMD-friendly batch).
 const LANES: usize = 8;
 
-/// Tool positions of `LANES` configurations at once, in structure-of-arrays form so the
-/// compiler vectorises across configurations. Same operations, same order as [`chain`]:
-/// the result equals the scalar FK bit for bit.
+/// (a, b) ← (c a − s b, s a + c b) lane by lane: the rotation by q in the (a, b) plane.
+#[inline(always)]
+fn rotate_lanes<const A: usize, const B: usize>(v: &mut [[f64; LANES]; 3], q: &[f64; LANES]) {
+    let (s, c) = sin_cos_lanes(q);
+    for l in 0..LANES {
+        let (va, vb) = (v[A][l], v[B][l]);
+        v[A][l] = c[l] * va - s[l] * vb;
+        v[B][l] = s[l] * va + c[l] * vb;
+    }
+}
+
+/// v ← R v + p lane by lane (v + p when `rotate` is false: a translation-only placement).
+#[inline(always)]
+fn place_lanes(v: &mut [[f64; LANES]; 3], g: &Se3, rotate: bool) {
+    let (r, p) = (g.rotation, g.translation);
+    for l in 0..LANES {
+        let (x, y, z) = (v[0][l], v[1][l], v[2][l]);
+        if rotate {
+            v[0][l] = r.x_axis.x * x + r.y_axis.x * y + r.z_axis.x * z + p.x;
+            v[1][l] = r.x_axis.y * x + r.y_axis.y * y + r.z_axis.y * z + p.y;
+            v[2][l] = r.x_axis.z * x + r.y_axis.z * y + r.z_axis.z * z + p.z;
+        } else {
+            v[0][l] = x + p.x;
+            v[1][l] = y + p.y;
+            v[2][l] = z + p.z;
+        }
+    }
+}
+
+/// Tool positions of `LANES` configurations at once, by the backward recursion
+/// v ← M_i e^{[S_i] q_i} v from the tool point to the base: only the point is carried, never a
+/// rotation matrix, so a revolute joint costs a plane rotation of one vector (4 products) where
+/// the forward chain rotates two matrix columns (12). Structure-of-arrays lanes so the compiler
+/// vectorises across configurations.
 #[inline(always)]
 fn tool_positions_lanes(model: &Model, rows: &[f64], n: usize, out: &mut [DVec3]) {
     type L = [f64; LANES];
-    let b = &model.world_from_base;
-    let splat = |v: f64| -> L { [v; LANES] };
-    let mut x: [L; 3] = [
-        splat(b.rotation.x_axis.x),
-        splat(b.rotation.x_axis.y),
-        splat(b.rotation.x_axis.z),
-    ];
-    let mut y: [L; 3] = [
-        splat(b.rotation.y_axis.x),
-        splat(b.rotation.y_axis.y),
-        splat(b.rotation.y_axis.z),
-    ];
-    let mut z: [L; 3] = [
-        splat(b.rotation.z_axis.x),
-        splat(b.rotation.z_axis.y),
-        splat(b.rotation.z_axis.z),
-    ];
-    let mut p: [L; 3] = [
-        splat(b.translation.x),
-        splat(b.translation.y),
-        splat(b.translation.z),
-    ];
-    let translate = |p: &mut [L; 3], x: &[L; 3], y: &[L; 3], z: &[L; 3], t: DVec3| {
-        for a in 0..3 {
-            for l in 0..LANES {
-                p[a][l] += x[a][l] * t.x + y[a][l] * t.y + z[a][l] * t.z;
-            }
-        }
-    };
-    for (ji, j) in model.joints.iter().enumerate() {
-        if model.translation_placements {
-            translate(&mut p, &x, &y, &z, j.parent_from_joint.translation);
-        } else {
-            // General placements: compose lane by lane through Se3 (rare for modular chains).
-            for l in 0..LANES {
-                let g = Se3::from_rotation_translation(
-                    DMat3::from_cols(
-                        DVec3::new(x[0][l], x[1][l], x[2][l]),
-                        DVec3::new(y[0][l], y[1][l], y[2][l]),
-                        DVec3::new(z[0][l], z[1][l], z[2][l]),
-                    ),
-                    DVec3::new(p[0][l], p[1][l], p[2][l]),
-                ) * j.parent_from_joint;
-                for a in 0..3 {
-                    x[a][l] = g.rotation.x_axis[a];
-                    y[a][l] = g.rotation.y_axis[a];
-                    z[a][l] = g.rotation.z_axis[a];
-                    p[a][l] = g.translation[a];
-                }
-            }
-        }
+    let t = model.last_from_tool.translation;
+    let mut v: [L; 3] = [[t.x; LANES], [t.y; LANES], [t.z; LANES]];
+    let rotated_placements = !model.translation_placements;
+    for (ji, j) in model.joints.iter().enumerate().rev() {
         let q: L = std::array::from_fn(|l| rows[l * n + ji]);
-        let rotate = |u: &mut [L; 3], v: &mut [L; 3], s: &L, c: &L| {
-            // (u, v) ← (u c + v s, v c − u s)
-            for a in 0..3 {
-                for l in 0..LANES {
-                    let (ua, va) = (u[a][l], v[a][l]);
-                    u[a][l] = ua * c[l] + va * s[l];
-                    v[a][l] = va * c[l] - ua * s[l];
-                }
-            }
-        };
         match j.motion {
-            JointMotion::RevoluteX => {
-                let (s, c) = sin_cos_lanes(&q);
-                rotate(&mut y, &mut z, &s, &c);
-            }
-            JointMotion::RevoluteY => {
-                let (s, c) = sin_cos_lanes(&q);
-                rotate(&mut z, &mut x, &s, &c);
-            }
-            JointMotion::RevoluteZ => {
-                let (s, c) = sin_cos_lanes(&q);
-                rotate(&mut x, &mut y, &s, &c);
-            }
+            JointMotion::RevoluteX => rotate_lanes::<1, 2>(&mut v, &q),
+            // R_y rotates the (z, x) plane.
+            JointMotion::RevoluteY => rotate_lanes::<2, 0>(&mut v, &q),
+            JointMotion::RevoluteZ => rotate_lanes::<0, 1>(&mut v, &q),
             JointMotion::PrismaticX | JointMotion::PrismaticY | JointMotion::PrismaticZ => {
-                let axis = match j.motion {
-                    JointMotion::PrismaticX => &x,
-                    JointMotion::PrismaticY => &y,
-                    _ => &z,
+                let a = match j.motion {
+                    JointMotion::PrismaticX => 0,
+                    JointMotion::PrismaticY => 1,
+                    _ => 2,
                 };
-                for a in 0..3 {
-                    for l in 0..LANES {
-                        p[a][l] += axis[a][l] * q[l];
-                    }
+                for l in 0..LANES {
+                    v[a][l] += q[l];
                 }
             }
         }
+        place_lanes(&mut v, &j.parent_from_joint, rotated_placements);
     }
-    translate(&mut p, &x, &y, &z, model.last_from_tool.translation);
+    place_lanes(&mut v, &model.world_from_base, true);
     for (l, o) in out.iter_mut().enumerate() {
-        *o = DVec3::new(p[0][l], p[1][l], p[2][l]);
+        *o = DVec3::new(v[0][l], v[1][l], v[2][l]);
     }
 }
 
 /// Tool-tip positions of many configurations, in parallel: `qs` holds one configuration per
-/// row (row-major, `out.len()` rows of n values). Rows are independent, so the result does not
-/// depend on the number of threads, and each equals `tool_pose(model, row).translation`.
+/// row (row-major, `out.len()` rows of n values). Each row goes through the same backward
+/// recursion (a short last batch is padded), so a row's result depends on that row alone, not
+/// on its neighbours or the number of threads; it agrees with `tool_pose(model, row).translation`
+/// to rounding (the operations differ in order).
 pub fn tool_positions(model: &Model, qs: &[f64], out: &mut [DVec3]) -> Result<(), KinematicsError> {
     let n = model.nq();
     if qs.len() != out.len() * n {
@@ -199,7 +166,15 @@ pub fn tool_positions(model: &Model, qs: &[f64], out: &mut [DVec3]) -> Result<()
             got: qs.len(),
         });
     }
-    if let Some((index, &value)) = qs.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+    // An OR over the exponent fields first (it vectorises, a search does not); the search
+    // only runs to name the culprit.
+    const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
+    let any_non_finite = qs.iter().fold(0u64, |acc, v| {
+        acc | u64::from(v.to_bits() & EXPONENT == EXPONENT)
+    });
+    if any_non_finite != 0
+        && let Some((index, &value)) = qs.iter().enumerate().find(|(_, v)| !v.is_finite())
+    {
         return Err(KinematicsError::NotFinite {
             what: "qs",
             index,
@@ -217,21 +192,32 @@ pub fn tool_positions(model: &Model, qs: &[f64], out: &mut [DVec3]) -> Result<()
     const ROWS: usize = 4096;
     out.par_chunks_mut(ROWS)
         .zip(qs.par_chunks(ROWS * n))
-        .for_each(|(o, q)| {
-            let mut o_lanes = o.chunks_exact_mut(LANES);
-            let mut q_lanes = q.chunks_exact(LANES * n);
-            for (ol, ql) in (&mut o_lanes).zip(&mut q_lanes) {
-                tool_positions_lanes(model, ql, n, ol);
-            }
-            for (pos, row) in o_lanes
-                .into_remainder()
-                .iter_mut()
-                .zip(q_lanes.remainder().chunks_exact(n))
-            {
-                *pos = chain(model, row, |_, _| {}).translation;
-            }
-        });
+        .for_each(|(o, q)| positions_chunk(model, q, n, o));
     Ok(())
+}
+
+crate::simd::widest_fn! {
+/// Tool positions of the rows of `q` (n values each) into `o`, `LANES` rows at a time; a
+/// short last batch is padded with copies of its last row, and the padding discarded.
+fn positions_chunk / positions_chunk_baseline(model: &Model, q: &[f64], n: usize, o: &mut [DVec3]) {
+    let mut o_lanes = o.chunks_exact_mut(LANES);
+    let mut q_lanes = q.chunks_exact(LANES * n);
+    for (ol, ql) in (&mut o_lanes).zip(&mut q_lanes) {
+        tool_positions_lanes(model, ql, n, ol);
+    }
+    let (o_rest, q_rest) = (o_lanes.into_remainder(), q_lanes.remainder());
+    if !o_rest.is_empty() {
+        // (One small buffer per call at most: only the last chunk has a remainder.)
+        let mut buf = vec![0.0; LANES * n];
+        for (l, row) in buf.chunks_exact_mut(n).enumerate() {
+            let src = l.min(o_rest.len() - 1);
+            row.copy_from_slice(&q_rest[src * n..(src + 1) * n]);
+        }
+        let mut lanes = [DVec3::ZERO; LANES];
+        tool_positions_lanes(model, &buf, n, &mut lanes);
+        o_rest.copy_from_slice(&lanes[..o_rest.len()]);
+    }
+}
 }
 
 /// Pose of a point of body `body` given in that body's frame, from the frames of the last
@@ -250,5 +236,27 @@ pub fn body_point(
             index: b,
             len: model.nq(),
         }),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The widest build of the batch this CPU runs (AVX-512 or AVX2) gives the baseline
+    /// build's bits.
+    #[test]
+    fn the_wide_batch_equals_the_baseline_batch() {
+        let model = crate::dissertation_7dof();
+        let n = model.nq();
+        let rows = 1003;
+        let q: Vec<f64> = (0..rows * n)
+            .map(|i| ((i * 7919) % 6283) as f64 / 1000.0 - 3.1)
+            .collect();
+        let mut base = vec![DVec3::ZERO; rows];
+        positions_chunk_baseline(&model, &q, n, &mut base);
+        let mut wide = vec![DVec3::ZERO; rows];
+        positions_chunk(&model, &q, n, &mut wide);
+        assert_eq!(base, wide);
     }
 }

@@ -10,6 +10,7 @@ pub mod model;
 pub mod module;
 pub mod robot_file;
 pub mod scene;
+mod simd;
 #[cfg(feature = "proptest-support")]
 pub mod strategies;
 pub mod validate;

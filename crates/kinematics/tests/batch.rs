@@ -1,4 +1,5 @@
-//! Batch tool positions equal the scalar FK bit for bit, for any thread count.
+//! Batch tool positions agree with the scalar FK to rounding, and do not depend on the thread
+//! count or on a row's neighbours.
 
 use modex_kinematics::strategies::model;
 use modex_kinematics::{tool_pose, tool_positions};
@@ -14,7 +15,10 @@ proptest! {
         tool_positions(&m, &qs, &mut out).unwrap();
         for (r, p) in out.iter().enumerate() {
             let g = tool_pose(&m, &qs[r * n..(r + 1) * n]).unwrap();
-            prop_assert_eq!(*p, g.translation, "row {}", r);
+            // The backward recursion rounds differently from the forward chain: a few ulps per
+            // joint of a position of size |p|.
+            let tol = 8.0 * (n + 1) as f64 * f64::EPSILON * (1.0 + g.translation.length());
+            prop_assert!((*p - g.translation).length() <= tol, "row {}: {} vs {}", r, p, g.translation);
         }
     }
 }
@@ -35,7 +39,13 @@ fn batch_is_independent_of_the_thread_count() {
         pool.install(|| tool_positions(&m, &qs, &mut out).unwrap());
         out
     };
-    assert_eq!(run(1), run(2));
+    let all = run(1);
+    assert_eq!(all, run(2));
+    // A row's result is its own: the same rows at another offset (another lane and a padded
+    // last batch) give the same bits.
+    let mut shifted = vec![glam::DVec3::ZERO; 13];
+    tool_positions(&m, &qs[5 * 7..18 * 7], &mut shifted).unwrap();
+    assert_eq!(&shifted[..], &all[5..18]);
     let mut short = vec![glam::DVec3::ZERO; 3];
     assert!(tool_positions(&m, &qs[..20], &mut short).is_err());
 }

@@ -83,7 +83,9 @@ fn samples_follow_the_documented_stream_layout() {
             let i = c * CHUNK + r;
             // Every row of the short chunk, a sample of the full one.
             if c == 1 || r % 97 == 0 || r + 1 == rows {
-                assert_eq!(got[i], tool_pose(&m, &q).unwrap().translation, "sample {i}");
+                let expected = tool_pose(&m, &q).unwrap().translation;
+                // Batch FK rounds differently from the forward chain (tests/batch.rs).
+                assert!((got[i] - expected).length() <= 1e-14, "sample {i}");
             }
         }
     }

@@ -5,8 +5,10 @@
 //! Determinism (DESIGN §9): samples are split into chunks of [`CHUNK`]; chunk `c` draws from
 //! `ChaCha8Rng::seed_from_u64(seed)` with `set_stream(c)`, one 32-bit word per joint in sample
 //! order then joint order, each mapped to the unit fraction u = w·2⁻³² ∈ [0, 1) (a resolution of
-//! 1.5·10⁻⁹ rad on a full turn: plenty, at half the generator cost of 53-bit draws). The positions depend on `(seed, samples)` only, never on the thread
-//! count, and a longer run extends a shorter one: the first N of 2N samples are the N samples.
+//! 1.5·10⁻⁹ rad on a full turn: plenty, at half the generator cost of 53-bit draws), and
+//! evaluated by the batch FK [`tool_positions`]. The positions depend on `(seed, samples)`
+//! only, never on the thread count or the CPU's vector width, and a longer run extends a
+//! shorter one: the first N of 2N samples are the N samples.
 
 use crate::error::KinematicsError;
 use crate::fk::tool_positions;
@@ -42,8 +44,8 @@ pub fn sample_tool_positions(
     seed: u64,
 ) -> Result<Vec<DVec3>, KinematicsError> {
     let n = model.nq();
-    // q = offset + span·u, the same arithmetic as `Model::configuration_from_unit`, so a
-    // sample equals the FK of that function's output bit for bit, without a Vec per sample.
+    // q = offset + span·u, the same arithmetic as `Model::configuration_from_unit` (the same
+    // configurations bit for bit), without a Vec per sample.
     let maps: Vec<(f64, f64)> = model
         .joints
         .iter()
@@ -91,8 +93,10 @@ pub fn sample_tool_positions(
 #[inline(always)]
 fn unit_fraction(w: u32) -> f64 {
     const SCALE: f64 = 1.0 / (1u64 << 32) as f64;
-    // Through i64: one conversion instruction, where u32 → f64 may be a sequence.
-    SCALE * (i64::from(w) as f64)
+    // w as f64 without a conversion instruction (baseline x86-64 has no packed one): the bits
+    // of 2⁵² + w, minus 2⁵², both exact. Vectorises.
+    const TWO_52: f64 = 4_503_599_627_370_496.0;
+    SCALE * (f64::from_bits(TWO_52.to_bits() | u64::from(w)) - TWO_52)
 }
 
 /// Reachable volume estimate: occupied cubic voxels of edge `voxel` × voxel³. Voxel indices are
@@ -113,7 +117,62 @@ pub fn voxel_volume(points: &[DVec3], voxel: f64) -> Result<f64, KinematicsError
             floor_i64(p.z / voxel),
         ]
     };
-    Ok(count_occupied(points, key) as f64 * voxel.powi(3))
+    let Some(bx) = IndexBox::around_grid(points, voxel, [0, 1, 2]) else {
+        return Ok(0.0);
+    };
+    let occupied = match bx.cells() {
+        // The sorted path of `count_occupied` with the cell index computed eight points at a
+        // time (the same value as `bx.linear(key(p))`), which vectorises where the generic
+        // per-point key does not.
+        Some(cells) if !bx.prefers_bitmap(points.len()) => {
+            let mut indices = vec![0u64; points.len()];
+            indices
+                .par_chunks_mut(BLOCK)
+                .zip(points.par_chunks(BLOCK))
+                .for_each(|(out, pts)| {
+                    voxel_indices(&bx, voxel, pts, out);
+                });
+            distinct_count(indices, cells)
+        }
+        _ => count_occupied(points, &bx, key),
+    };
+    Ok(occupied as f64 * voxel.powi(3))
+}
+
+crate::simd::widest_fn! {
+/// Linear cell indices of `points` in `bx` (their voxel box) for voxels of edge `voxel`, in
+/// lanes of eight points.
+fn voxel_indices / voxel_indices_baseline(bx: &IndexBox<3>, voxel: f64, points: &[DVec3], out: &mut [u64]) {
+    const L: usize = 8;
+    let mut o = out.chunks_exact_mut(L);
+    let mut p = points.chunks_exact(L);
+    for (o, p) in (&mut o).zip(&mut p) {
+        let xs = std::array::from_fn(|l| p[l].x);
+        let ys = std::array::from_fn(|l| p[l].y);
+        let zs = std::array::from_fn(|l| p[l].z);
+        voxel_index_lanes(bx, voxel, [&xs, &ys, &zs], o);
+    }
+    let (o, p) = (o.into_remainder(), p.remainder());
+    let lane = |f: fn(&DVec3) -> f64| std::array::from_fn(|l| p.get(l).map_or(0.0, f));
+    voxel_index_lanes(
+        bx,
+        voxel,
+        [&lane(|v| v.x), &lane(|v| v.y), &lane(|v| v.z)],
+        o,
+    );
+}
+}
+
+/// The cell indices of up to eight points given by coordinate lanes (the first `out.len()`).
+#[inline(always)]
+fn voxel_index_lanes(bx: &IndexBox<3>, voxel: f64, p: [&[f64; 8]; 3], out: &mut [u64]) {
+    let axis = |a: usize| -> [u64; 8] {
+        std::array::from_fn(|l| (floor_i64(p[a][l] / voxel) as u64).wrapping_sub(bx.min[a] as u64))
+    };
+    let (ix, iy, iz) = (axis(0), axis(1), axis(2));
+    for l in 0..out.len() {
+        out[l] = (iz[l] * bx.span[1] + iy[l]) * bx.span[0] + ix[l];
+    }
 }
 
 /// The SPEC §2.15 convergence check of a Monte-Carlo volume: the estimate at (N, h) against
@@ -260,7 +319,7 @@ pub fn projection(
     check_pixel(pixel)?;
     let [a, b] = plane.axes();
     let key = |p: &DVec3| [floor_i64(p[a] / pixel), floor_i64(p[b] / pixel)];
-    let Some(bx) = IndexBox::around(points, key) else {
+    let Some(bx) = IndexBox::around_grid(points, pixel, [a, b]) else {
         return Ok(Occupancy {
             plane,
             pixel,
@@ -303,7 +362,7 @@ pub fn rotated_iou(points: &[DVec3], pixel: f64, angle: f64) -> Result<f64, Kine
     let key = |p: &DVec3| [floor_i64(p.x / pixel), floor_i64(p.y / pixel)];
     let rotated_key = |p: &DVec3| key(&DVec3::new(c * p.x - s * p.y, s * p.x + c * p.y, p.z));
     let (Some(ba), Some(bb)) = (
-        IndexBox::around(points, key),
+        IndexBox::around_grid(points, pixel, [0, 1]),
         IndexBox::around(points, rotated_key),
     ) else {
         return Ok(1.0);
@@ -370,6 +429,30 @@ impl<const D: usize> IndexBox<D> {
         Some(Self { min, span })
     }
 
+    /// The box of the grid keys ⌊p[axes[i]] / cell⌋ of the points, from the points' bounds:
+    /// one vectorised min/max pass instead of a key per point, and the same box as
+    /// [`IndexBox::around`] of those keys, because p ↦ ⌊p / cell⌋ is monotone (a correctly
+    /// rounded division by a positive number is).
+    fn around_grid(points: &[DVec3], cell: f64, axes: [usize; D]) -> Option<Self> {
+        if points.is_empty() {
+            return None;
+        }
+        let (lo, hi) = points
+            .par_iter()
+            .with_min_len(BLOCK)
+            .fold(
+                || (DVec3::INFINITY, DVec3::NEG_INFINITY),
+                |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+            )
+            .reduce_with(|(a0, a1), (b0, b1)| (a0.min(b0), a1.max(b1)))?;
+        let min = axes.map(|a| floor_i64(lo[a] / cell));
+        let max = axes.map(|a| floor_i64(hi[a] / cell));
+        let span = std::array::from_fn(|i| {
+            u64::try_from(max[i] as i128 - min[i] as i128 + 1).unwrap_or(u64::MAX)
+        });
+        Some(Self { min, span })
+    }
+
     fn union(&self, other: &Self) -> Self {
         let min = std::array::from_fn(|i| self.min[i].min(other.min[i]));
         let span = std::array::from_fn(|i| {
@@ -380,6 +463,14 @@ impl<const D: usize> IndexBox<D> {
         Self { min, span }
     }
 
+    /// A bitmap over the box is the cheaper count for `points` points: it pays for zeroing
+    /// every cell, so it wins while the cells are not many more than the points (8 bits of map
+    /// per point) and fit in [`DENSE_LIMIT`].
+    fn prefers_bitmap(&self, points: usize) -> bool {
+        self.cells()
+            .is_some_and(|c| c <= DENSE_LIMIT && c <= 8 * points as u64)
+    }
+
     /// Number of cells, `None` if it overflows u64.
     fn cells(&self) -> Option<u64> {
         self.span
@@ -388,9 +479,11 @@ impl<const D: usize> IndexBox<D> {
     }
 
     /// Row-major linear index of a key inside the box (first axis fastest).
+    #[inline(always)]
     fn linear(&self, k: [i64; D]) -> u64 {
+        // k − min lies in [0, span): exact in wrapping u64 arithmetic, without i128.
         (0..D).rev().fold(0u64, |acc, i| {
-            acc * self.span[i] + (k[i] as i128 - self.min[i] as i128) as u64
+            acc * self.span[i] + (k[i] as u64).wrapping_sub(self.min[i] as u64)
         })
     }
 
@@ -413,32 +506,59 @@ impl<const D: usize> IndexBox<D> {
     }
 }
 
-/// Number of distinct keys: a bitmap over their bounding box when it is small enough,
-/// otherwise a parallel sort and dedup.
-fn count_occupied<const D: usize, F>(points: &[DVec3], key: F) -> usize
+/// Number of distinct keys inside the box `bx` that holds them all: a bitmap over the box when
+/// it is small enough, otherwise a radix sort of the linear cell indices.
+fn count_occupied<const D: usize, F>(points: &[DVec3], bx: &IndexBox<D>, key: F) -> usize
 where
     F: Fn(&DVec3) -> [i64; D] + Sync + Send,
 {
-    let Some(bx) = IndexBox::around(points, &key) else {
-        return 0;
-    };
     match bx.cells() {
-        // A bitmap pays for zeroing every cell: worth it while the cells are not many more
-        // than the points (8 bits of map per point), else sorting the points' cells is cheaper.
-        Some(cells) if cells <= DENSE_LIMIT && cells <= 8 * points.len() as u64 => bx
+        Some(_) if bx.prefers_bitmap(points.len()) => bx
             .dense_bits(points, &key)
             .iter()
             .map(|w| w.count_ones() as usize)
             .sum(),
-        // The linear cell index as one u64: a third of the memory and one compare per step.
-        Some(_) => {
-            let mut cells: Vec<u64> = points.par_iter().map(|p| bx.linear(key(p))).collect();
-            cells.par_sort_unstable();
-            cells.dedup();
-            cells.len()
+        // The linear cell index as one u64, radix-sorted on just the bits the box needs.
+        Some(cells) => {
+            let indices: Vec<u64> = points.par_iter().map(|p| bx.linear(key(p))).collect();
+            distinct_count(indices, cells)
         }
         None => sorted_keys(points, key).len(),
     }
+}
+
+/// Number of distinct values among `indices`, all below `bound`: an LSD radix sort over the
+/// ⌈log₂ bound⌉ bits (two or three passes for a workspace box, where a comparison sort needs
+/// log₂ n), then a count of the runs.
+fn distinct_count(mut indices: Vec<u64>, bound: u64) -> usize {
+    // Digits of at most 12 bits (a 32 KB count table stays in L1), as few passes as that allows.
+    const MAX_DIGIT: u32 = 12;
+    let bits = u64::BITS - bound.saturating_sub(1).leading_zeros();
+    let passes = bits.div_ceil(MAX_DIGIT);
+    let width = bits.div_ceil(passes.max(1));
+    let buckets = 1usize << width;
+    let mut scratch = vec![0u64; indices.len()];
+    let mut counts = vec![0usize; buckets];
+    for pass in 0..passes {
+        let shift = pass * width;
+        let digit = |v: u64| ((v >> shift) as usize) & (buckets - 1);
+        counts.fill(0);
+        for &v in &indices {
+            counts[digit(v)] += 1;
+        }
+        let mut start = 0;
+        for c in &mut counts {
+            (*c, start) = (start, start + *c);
+        }
+        for &v in &indices {
+            let d = digit(v);
+            scratch[counts[d]] = v;
+            counts[d] += 1;
+        }
+        std::mem::swap(&mut indices, &mut scratch);
+    }
+    indices.dedup();
+    indices.len()
 }
 
 /// The distinct keys of the points, sorted.
@@ -467,4 +587,43 @@ fn count_common<T: Ord>(a: &[T], b: &[T]) -> usize {
         }
     }
     common
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The widest build of the voxel indexing this CPU runs gives the baseline build's
+    /// indices, and both equal the generic key path's.
+    #[test]
+    fn wide_voxel_indices_equal_the_baseline_and_the_generic_key() {
+        let points: Vec<DVec3> = (0..1003)
+            .map(|i| {
+                let t = i as f64;
+                DVec3::new(
+                    (t * 0.731).sin(),
+                    (t * 1.37).cos() * 0.4,
+                    (t * 0.19).sin() - 0.2,
+                )
+            })
+            .collect();
+        let voxel = 0.005;
+        let bx = IndexBox::around_grid(&points, voxel, [0, 1, 2]).expect("points");
+        let key = |p: &DVec3| {
+            [
+                floor_i64(p.x / voxel),
+                floor_i64(p.y / voxel),
+                floor_i64(p.z / voxel),
+            ]
+        };
+        let generic = IndexBox::around(&points, key).expect("points");
+        assert_eq!((bx.min, bx.span), (generic.min, generic.span));
+        let mut base = vec![0u64; points.len()];
+        let mut wide = vec![0u64; points.len()];
+        voxel_indices_baseline(&bx, voxel, &points, &mut base);
+        voxel_indices(&bx, voxel, &points, &mut wide);
+        assert_eq!(base, wide);
+        let by_key: Vec<u64> = points.iter().map(|p| bx.linear(key(p))).collect();
+        assert_eq!(base, by_key);
+    }
 }
