@@ -61,7 +61,7 @@ enum Command {
         #[arg(long)]
         states: PathBuf,
     },
-    /// Run one shard of a sweep (design evaluations): tasks t mod N == I, one file per shard.
+    /// Run one shard of a sweep (kind "design" or "single-link-monte-carlo"): tasks t mod N == I, one file per shard.
     Sweep {
         /// The sweep config (TOML; see docs/cluster/README.md).
         config: PathBuf,

@@ -1,17 +1,9 @@
 //! The command line: eval prints the documented JSON; bad input is a clear error with a
 //! non-zero exit code; export never overwrites without --force.
 
-use std::process::Command;
+mod common;
 
-fn xtask() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_xtask"))
-}
-
-fn tmp(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("modex-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("a temporary directory");
-    dir.join(name)
-}
+use common::{merge, merge_ok, read, run_parallel_shards, run_single_shard, tmp, xtask};
 
 #[test]
 fn eval_prints_poses_and_jacobians() {
@@ -186,53 +178,31 @@ fn a_sweep_in_four_parallel_shards_merges_to_the_single_shard_result() {
     )
     .expect("write the config");
     let (one, four) = (tmp("sweep-1"), tmp("sweep-4"));
-    let ok = xtask()
-        .arg("sweep")
-        .arg(&config)
-        .arg("--out")
-        .arg(&one)
-        .status()
-        .expect("xtask runs");
-    assert!(ok.success());
+    run_single_shard(&config, &one);
     // Four shards as four concurrent processes.
-    let children: Vec<_> = (0..4)
-        .map(|i| {
-            xtask()
-                .arg("sweep")
-                .arg(&config)
-                .args(["--shard", &format!("{i}/4"), "--out"])
-                .arg(&four)
-                .spawn()
-                .expect("xtask starts")
-        })
-        .collect();
-    for mut c in children {
-        assert!(c.wait().expect("xtask finishes").success());
-    }
+    run_parallel_shards(&config, 4, &four);
     for dir in [&one, &four] {
-        let merged = xtask()
-            .arg("merge")
-            .arg(dir)
-            .arg("--config")
-            .arg(&config)
-            .status()
-            .expect("xtask runs");
-        assert!(merged.success());
+        merge_ok(dir, Some(&config));
     }
-    let read = |d: &std::path::Path| std::fs::read(d.join("merged.json")).expect("merged.json");
-    assert_eq!(read(&one), read(&four));
+    assert_eq!(read(&one, "merged.json"), read(&four, "merged.json"));
     let manifest: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(four.join("manifest.json")).expect("manifest.json"))
-            .expect("JSON");
+        serde_json::from_slice(&read(&four, "manifest.json")).expect("JSON");
     assert_eq!(manifest["task_count"], 8);
     assert_eq!(manifest["shard_count"], 4);
+    assert_eq!(manifest["kind"], "design");
+    // Shard files from before the kind was recorded still merge (as a design sweep).
+    let shard = one.join("shard-0000-of-0001.json");
+    let mut file: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&shard).expect("the shard file")).expect("JSON");
+    assert_eq!(file["kind"], "design");
+    file.as_object_mut().expect("an object").remove("kind");
+    std::fs::write(&shard, serde_json::to_vec_pretty(&file).expect("JSON")).expect("written");
+    let table = read(&one, "table.csv");
+    merge_ok(&one, None);
+    assert_eq!(read(&one, "table.csv"), table);
     // A missing shard is an error naming the missing tasks.
     std::fs::remove_file(four.join("shard-0001-of-0004.json")).expect("remove a shard");
-    let out = xtask()
-        .arg("merge")
-        .arg(&four)
-        .output()
-        .expect("xtask runs");
+    let out = merge(&four, None);
     assert!(!out.status.success());
     let msg = String::from_utf8_lossy(&out.stderr);
     assert!(msg.contains("missing task ids [1, 5]"), "{msg}");

@@ -557,6 +557,7 @@ impl DesignSweep {
 }
 
 impl Sweep for DesignSweep {
+    const KIND: &'static str = "design";
     type Config = DesignSweepConfig;
     type Output = DesignEvaluation;
 

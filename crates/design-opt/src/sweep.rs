@@ -5,7 +5,11 @@
 //! - A [`Shard`] `I/N` (from the command line or the scheduler's variables, [`Shard::from_env`])
 //!   runs the tasks with `t mod N == I` and writes one file, `shard-IIII-of-NNNN.json`,
 //!   atomically (a temporary file in the same folder, then a rename) ([`run_shard`]). A re-run
-//!   finds the finished file with the same config hash and skips the shard.
+//!   finds the finished file with the same config hash and skips the shard. A shard killed
+//!   part-way leaves at most a hidden temporary file (`.shard-….json.tmp-…`), never a
+//!   `shard-*.json`; merging ignores such files ([`temporary_files`] lists them).
+//! - Shard files and the manifest record the sweep's [`Sweep::KIND`], so a merge knows which
+//!   table to write without the config (files written before the kind was recorded have none).
 //! - [`merge_dir`] checks that every task id appears exactly once, under one config hash, and
 //!   returns the results in task order with a [`Manifest`] (the caller adds the git revision).
 //!
@@ -30,6 +34,9 @@ const LISTED_IDS: usize = 20;
 
 /// A sweep: a config, its seed and a deterministic task list.
 pub trait Sweep: Sync {
+    /// The sweep's kind (e.g. `design`), recorded in shard files and the manifest so that a
+    /// merge can tell what the results are.
+    const KIND: &'static str;
     /// The configuration the task list derives from (hashed to tie results to it).
     type Config: Serialize;
     /// One task's result.
@@ -295,6 +302,9 @@ pub struct TaskResult<R> {
 pub struct ShardFile<R> {
     /// [`SHARD_FORMAT`].
     pub format: String,
+    /// The sweep's [`Sweep::KIND`]; `None` in files written before the kind was recorded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kind: Option<String>,
     /// Hash of the sweep's config.
     pub config_hash: ConfigHash,
     /// The sweep's seed.
@@ -324,8 +334,9 @@ pub enum ShardOutcome {
     },
 }
 
-/// Writes `value` as pretty JSON to `path` atomically: a temporary file in the same folder,
-/// flushed to disk, then renamed over `path` (the folder is created if needed).
+/// Writes `value` as pretty JSON to `path` atomically: a fresh temporary file in the same
+/// folder, flushed to disk, then renamed over `path` (the folder is created if needed). A
+/// writer killed part-way leaves the temporary file, never a partial `path`.
 pub fn write_json_atomic<T: Serialize + ?Sized>(path: &Path, value: &T) -> Result<(), DesignError> {
     let io = |p: &Path| {
         let p = p.to_path_buf();
@@ -340,13 +351,14 @@ pub fn write_json_atomic<T: Serialize + ?Sized>(path: &Path, value: &T) -> Resul
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| "out".into());
-    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
     let bytes = serde_json::to_vec_pretty(value).map_err(|e| json_error(path, &e))?;
+    let (tmp, mut f) = create_temporary(dir, &name)?;
     let result = (|| {
-        let mut f = std::fs::File::create(&tmp).map_err(io(&tmp))?;
         f.write_all(&bytes).map_err(io(&tmp))?;
         f.write_all(b"\n").map_err(io(&tmp))?;
         f.sync_all().map_err(io(&tmp))?;
+        // Closed before the rename (Windows cannot rename an open file).
+        drop(f);
         std::fs::rename(&tmp, path).map_err(io(path))
     })();
     if result.is_err() {
@@ -354,6 +366,64 @@ pub fn write_json_atomic<T: Serialize + ?Sized>(path: &Path, value: &T) -> Resul
         let _ = std::fs::remove_file(&tmp);
     }
     result
+}
+
+/// Process-wide counter making temporary names unique among this process's writes.
+static TEMPORARY_COUNTER: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
+/// The temporary name for writing `name`: `.{name}.tmp-{pid}-{nonce}`.
+/// Hidden (leading dot) and not ending in `.json`, so [`shard_files`] never lists it.
+fn temporary_name(name: &str, nonce: u64) -> String {
+    format!(".{name}.tmp-{}-{nonce:x}", std::process::id())
+}
+
+/// Creates a fresh temporary file next to the target. Fresh (`create_new`) and not named by
+/// the process id alone because two writers of the same shard can share a pid (containers all
+/// start at pid 1; a re-queued task may run on another host while the first still writes):
+/// sharing one temporary file would let one writer truncate the file the other renames into
+/// place, exposing a partial shard file.
+fn create_temporary(dir: &Path, name: &str) -> Result<(PathBuf, std::fs::File), DesignError> {
+    let clock = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_nanos() as u64);
+    // A clash needs another writer with our pid and clock; a few retries are plenty.
+    let mut attempts = 0;
+    loop {
+        let count = TEMPORARY_COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let tmp = dir.join(temporary_name(name, clock ^ count.rotate_left(48)));
+        match std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&tmp)
+        {
+            Ok(f) => return Ok((tmp, f)),
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists && attempts < 16 => {
+                attempts += 1;
+            }
+            Err(source) => return Err(DesignError::Io { path: tmp, source }),
+        }
+    }
+}
+
+/// Leftover temporary files of interrupted shard writes in `dir` (`.shard-*.json.tmp-*`),
+/// sorted: [`merge_dir`] ignores them; they are safe to delete once no shard is running.
+pub fn temporary_files(dir: &Path) -> Result<Vec<PathBuf>, DesignError> {
+    let mut files = Vec::new();
+    for e in std::fs::read_dir(dir).map_err(|source| DesignError::Io {
+        path: dir.to_path_buf(),
+        source,
+    })? {
+        let e = e.map_err(|source| DesignError::Io {
+            path: dir.to_path_buf(),
+            source,
+        })?;
+        let name = e.file_name().to_string_lossy().into_owned();
+        if name.starts_with(".shard-") && name.contains(".json.tmp-") {
+            files.push(e.path());
+        }
+    }
+    files.sort();
+    Ok(files)
 }
 
 /// Reads a shard file (any result type; `serde_json::Value` reads every sweep's).
@@ -417,16 +487,28 @@ pub fn run_shard<S: Sweep>(
         }
         let expected: Vec<u64> = shard.tasks(task_count).collect();
         let found: Vec<u64> = existing.results.iter().map(|r| r.task).collect();
-        if existing.shard == shard && existing.task_count == task_count && found == expected {
+        // A file without a kind predates the field; the equal config hash already ties it to
+        // this sweep.
+        let kind_matches = existing.kind.as_deref().is_none_or(|k| k == S::KIND);
+        if existing.shard == shard
+            && existing.task_count == task_count
+            && found == expected
+            && kind_matches
+        {
             return Ok(ShardOutcome::Skipped { path });
         }
         return Err(DesignError::InconsistentShards {
             file: path.clone(),
             reference: PathBuf::from("<the running sweep>"),
-            what: "shard / task list",
-            expected: format!("shard {shard}, {} tasks of {task_count}", expected.len()),
+            what: "kind / shard / task list",
+            expected: format!(
+                "kind {}, shard {shard}, {} tasks of {task_count}",
+                S::KIND,
+                expected.len()
+            ),
             found: format!(
-                "shard {}, {} tasks of {}",
+                "kind {}, shard {}, {} tasks of {}",
+                existing.kind.as_deref().unwrap_or("(unrecorded)"),
                 existing.shard,
                 found.len(),
                 existing.task_count
@@ -437,6 +519,7 @@ pub fn run_shard<S: Sweep>(
     let outputs = run_tasks(sweep, &tasks)?;
     let file = ShardFile {
         format: SHARD_FORMAT.into(),
+        kind: Some(S::KIND.into()),
         config_hash: hash,
         seed: sweep.seed(),
         task_count,
@@ -457,6 +540,9 @@ pub fn run_shard<S: Sweep>(
 /// What a merged table came from (DESIGN §9); the caller sets `git_revision`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Manifest {
+    /// The sweep's kind, when the shard files record it (see [`ShardFile::kind`]).
+    #[serde(default)]
+    pub kind: Option<String>,
     /// The config hash every shard carried.
     pub config_hash: ConfigHash,
     /// The sweep's seed.
@@ -533,7 +619,22 @@ pub fn merge<R: DeserializeOwned>(
     let hash = expected_hash.unwrap_or(reference.config_hash);
     let (seed, task_count, shard_count) =
         (reference.seed, reference.task_count, reference.shard.count);
+    // The first recorded kind; files without one predate the field and are checked by hash.
+    let kind = shards
+        .iter()
+        .find_map(|(p, f)| f.kind.clone().map(|k| (p.clone(), k)));
     for (path, f) in &shards {
+        if let (Some((kind_path, kind)), Some(found)) = (&kind, &f.kind)
+            && found != kind
+        {
+            return Err(DesignError::InconsistentShards {
+                file: path.clone(),
+                reference: kind_path.clone(),
+                what: "kind",
+                expected: kind.clone(),
+                found: found.clone(),
+            });
+        }
         if f.config_hash != hash {
             return Err(DesignError::ConfigHashMismatch {
                 file: path.clone(),
@@ -636,6 +737,7 @@ pub fn merge<R: DeserializeOwned>(
     Ok(Merged {
         results: slots.into_iter().flatten().collect(),
         manifest: Manifest {
+            kind: kind.map(|(_, k)| k),
             config_hash: hash,
             seed,
             task_count,
@@ -644,4 +746,109 @@ pub fn merge<R: DeserializeOwned>(
             git_revision: None,
         },
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Task t's result is t².
+    struct Squares(u64);
+
+    impl Sweep for Squares {
+        const KIND: &'static str = "squares";
+        type Config = u64;
+        type Output = u64;
+        fn config(&self) -> &u64 {
+            &self.0
+        }
+        fn seed(&self) -> u64 {
+            0
+        }
+        fn task_count(&self) -> u64 {
+            self.0
+        }
+        fn run_task(&self, task: u64) -> Result<u64, DesignError> {
+            Ok(task * task)
+        }
+    }
+
+    fn fresh_dir(name: &str) -> PathBuf {
+        let dir =
+            std::env::temp_dir().join(format!("modex-sweep-unit-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).expect("a temporary folder");
+        dir
+    }
+
+    #[test]
+    fn a_stale_temporary_file_of_the_same_pid_is_never_written_through() {
+        // A killed writer with our pid (containers all run as pid 1) left its temporary file;
+        // writing through it could let a partial file be renamed into place.
+        let dir = fresh_dir("stale");
+        let stale = dir.join(format!(
+            ".shard-0000-of-0001.json.tmp-{}",
+            std::process::id()
+        ));
+        std::fs::write(&stale, b"{\"format\": \"modex-sh").expect("a stale temporary file");
+        let sweep = Squares(3);
+        assert!(matches!(
+            run_shard(&sweep, Shard::ALL, &dir),
+            Ok(ShardOutcome::Written { tasks: 3, .. })
+        ));
+        assert_eq!(
+            std::fs::read(&stale).expect("left alone"),
+            b"{\"format\": \"modex-sh"
+        );
+        let merged: Merged<u64> = merge_dir(&dir, None).expect("the temporary file is ignored");
+        assert_eq!(merged.results, [0, 1, 4]);
+        assert_eq!(merged.manifest.kind.as_deref(), Some("squares"));
+        assert_eq!(temporary_files(&dir).expect("listed"), [stale]);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn temporary_names_are_hidden_unique_and_not_shard_files() {
+        let dir = fresh_dir("names");
+        let (a, _fa) = create_temporary(&dir, "shard-0000-of-0002.json").expect("created");
+        let (b, _fb) = create_temporary(&dir, "shard-0000-of-0002.json").expect("created");
+        assert_ne!(a, b);
+        assert!(shard_files(&dir).expect("listed").is_empty());
+        assert_eq!(temporary_files(&dir).expect("listed").len(), 2);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn files_without_a_kind_still_skip_and_merge_but_kinds_must_agree() {
+        let dir = fresh_dir("kind");
+        let sweep = Squares(4);
+        for i in 0..2 {
+            run_shard(&sweep, Shard::new(i, 2).expect("i < 2"), &dir).expect("runs");
+        }
+        // Shard 0 as an older version wrote it: no kind.
+        let path = dir.join(Shard::new(0, 2).expect("0 < 2").file_name());
+        let mut legacy: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(&path).expect("read")).expect("JSON");
+        legacy
+            .as_object_mut()
+            .expect("an object")
+            .remove("kind")
+            .expect("a kind was written");
+        write_json_atomic(&path, &legacy).expect("written");
+        assert!(matches!(
+            run_shard(&sweep, Shard::new(0, 2).expect("0 < 2"), &dir),
+            Ok(ShardOutcome::Skipped { .. })
+        ));
+        let merged: Merged<u64> = merge_dir(&dir, None).expect("merges");
+        assert_eq!(merged.results, [0, 1, 4, 9]);
+        assert_eq!(merged.manifest.kind.as_deref(), Some("squares"));
+        // Two recorded kinds that differ are an error naming both.
+        legacy["kind"] = "cubes".into();
+        write_json_atomic(&path, &legacy).expect("written");
+        let err = merge_dir::<u64>(&dir, None)
+            .expect_err("kinds differ")
+            .to_string();
+        assert!(err.contains("cubes") && err.contains("squares"), "{err}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }

@@ -39,6 +39,7 @@ struct ToyResult {
 struct Toy(ToyConfig);
 
 impl Sweep for Toy {
+    const KIND: &'static str = "toy";
     type Config = ToyConfig;
     type Output = ToyResult;
     fn config(&self) -> &ToyConfig {

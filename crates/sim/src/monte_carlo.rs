@@ -76,6 +76,17 @@ impl SingleLinkMonteCarlo {
                 allowed: "at least one controller and one draw",
             });
         }
+        // Task ids are u64: controllers × draws must fit.
+        if (config.controllers.len() as u64)
+            .checked_mul(config.draws)
+            .is_none()
+        {
+            return Err(crate::SimError::InvalidParameter {
+                field: "draws".into(),
+                value: config.draws as f64,
+                allowed: "controllers × draws < 2^64 (task ids are u64)",
+            });
+        }
         if !(0.0..1.0).contains(&config.max_uncertainty) {
             return Err(crate::SimError::InvalidParameter {
                 field: "max_uncertainty".into(),
@@ -98,6 +109,7 @@ impl SingleLinkMonteCarlo {
 }
 
 impl Sweep for SingleLinkMonteCarlo {
+    const KIND: &'static str = "single-link-monte-carlo";
     type Config = SingleLinkMonteCarloConfig;
     type Output = MonteCarloRun;
 

@@ -44,3 +44,14 @@ fn monte_carlo_depends_on_the_task_only() {
     assert!(SingleLinkMonteCarlo::new(bad).is_err());
     assert!(SingleLinkMonteCarloConfig::e8(&["pid"], 1, 0).is_err());
 }
+
+#[test]
+fn a_task_count_beyond_u64_is_an_error_naming_draws() {
+    let mut config =
+        SingleLinkMonteCarloConfig::e8(&["smc-sign", "belbic-smc-law-b"], 1, 0).expect("labels");
+    config.draws = u64::MAX;
+    let err = SingleLinkMonteCarlo::new(config)
+        .expect_err("2 × u64::MAX tasks")
+        .to_string();
+    assert!(err.contains("draws"), "{err}");
+}
