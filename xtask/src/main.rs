@@ -31,12 +31,15 @@ enum Command {
     Reproduce {
         /// Experiments to run (default: all).
         experiments: Vec<String>,
-        /// Output folder (default: <workspace>/target/reproduce).
+        /// Output folder (default: <workspace>/target/reproduce, or target/reproduce-quick with --quick).
         #[arg(long)]
         out: Option<PathBuf>,
         /// Replace results an output folder holds from another configuration.
         #[arg(long)]
         force: bool,
+        /// A fast smoke run of every experiment (small sample counts; its numbers are not evidence).
+        #[arg(long)]
+        quick: bool,
     },
     /// Export a robot as URDF or MJCF.
     Export {
@@ -115,10 +118,17 @@ fn run(cli: Cli) -> Result<(), String> {
             experiments,
             out,
             force,
+            quick,
         } => {
-            let out = out.unwrap_or_else(|| output::workspace_root().join("target/reproduce"));
-            reproduce::check_output_folder(&out, force)?;
-            reproduce::run(&experiments, &out)
+            let budget = if quick {
+                reproduce::Budget::Quick
+            } else {
+                reproduce::Budget::Full
+            };
+            let default = budget.pick("target/reproduce", "target/reproduce-quick");
+            let out = out.unwrap_or_else(|| output::workspace_root().join(default));
+            reproduce::check_output_folder(&out, force, budget)?;
+            reproduce::run(&experiments, &out, budget)
         }
         Command::Export {
             format,

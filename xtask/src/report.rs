@@ -10,6 +10,8 @@ use std::path::Path;
 
 /// Facts about the run printed in the page header.
 pub struct RunInfo {
+    /// Full or quick (`--quick`: a smoke run, flagged on the page).
+    pub budget: crate::reproduce::Budget,
     /// `git describe` (or "unknown").
     pub revision: String,
     /// Wall time of this run (s).
@@ -122,7 +124,7 @@ fn verdict_class(v: &str) -> &'static str {
 
 const STYLE: &str = "body{font-family:sans-serif;max-width:1200px;margin:2em auto;padding:0 1em;color:#222}\
 table{border-collapse:collapse;margin:1em 0;font-size:14px}td,th{border:1px solid #bbb;padding:4px 8px;vertical-align:top}\
-th{background:#eee}.ok{background:#d9f2d9}.partial{background:#fff3c4}.no{background:#f8d4d4}\
+th{background:#eee}.quick{background:#fff3c4;padding:.5em 1em;border:1px solid #d9b400}.ok{background:#d9f2d9}.partial{background:#fff3c4}.no{background:#f8d4d4}\
 figure{margin:1em 0}figure img{max-width:100%;border:1px solid #ddd}figcaption{font-size:13px;color:#555}\
 code{background:#f3f3f3;padding:0 3px}.meta{color:#555;font-size:14px}";
 
@@ -218,13 +220,18 @@ pub fn write_index(out: &Path, info: &RunInfo) -> Result<(usize, usize), String>
         "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>modex — reproduction report</title><style>{STYLE}</style></head><body>\n\
          <h1>modex — reproduction of the dissertation</h1>\n\
          <p class=\"meta\">git revision <code>{}</code>; modex {}; this run: {} in {:.1} s. Regenerate with <code>cargo xtask reproduce</code>.</p>\n\
-         <ul>{toc}</ul>\n<h2 id=\"claims\">Claims</h2>\n<table><tr><th>experiment</th><th>id</th><th>claim</th><th>verdict</th><th>evidence</th></tr>\n{claims_html}</table>\n\
+         {}<ul>{toc}</ul>\n<h2 id=\"claims\">Claims</h2>\n<table><tr><th>experiment</th><th>id</th><th>claim</th><th>verdict</th><th>evidence</th></tr>\n{claims_html}</table>\n\
          <h2 id=\"errata\">Errata</h2>\n<p>Equations and tables of the dissertation shown wrong, with the computation that shows it (SPEC Appendix B).</p>\n\
          <table><tr><th>id</th><th>equation</th><th>printed</th><th>corrected</th><th>evidence</th><th>experiment</th></tr>\n{errata_html}</table>\n{body}<script>{CHECK_SCRIPT}</script></body></html>\n",
         escape(&info.revision),
         env!("CARGO_PKG_VERSION"),
         escape(&info.ran.join(", ")),
-        info.seconds
+        info.seconds,
+        match info.budget {
+            crate::reproduce::Budget::Full => "",
+            crate::reproduce::Budget::Quick =>
+                "<p class=\"quick\"><b>Quick smoke run</b> (<code>--quick</code>): small sample counts; the verdicts and numbers below exercise the code, they are not evidence. Run <code>cargo xtask reproduce</code> for the results.</p>\n",
+        }
     );
     write_atomic(&out.join("index.html"), html.as_bytes())?;
     Ok((experiments, figures))

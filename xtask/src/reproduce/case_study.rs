@@ -6,7 +6,7 @@
 
 use crate::figures::{Panel, Series, panels};
 use crate::output::{workspace_root, write_atomic, write_json};
-use crate::reproduce::{Claim, Experiment};
+use crate::reproduce::{Budget, Claim, Experiment};
 use modex_control::{BelbicSmcLawAParams, BelbicSmcLawBParams, ControllerParams, SmcParams};
 use modex_dynamics::perturb::{ParameterFactors, perturbed_model};
 use modex_kinematics::{Model, tool_pose};
@@ -255,11 +255,14 @@ fn status_text(r: &RunReport) -> String {
 }
 
 /// Runs E9.
-pub fn run(dir: &Path) -> Result<Experiment, String> {
+pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
     let path = workspace_root().join("fixtures/scenarios/case-study.toml");
     let scenario = load_scenario(&path).map_err(|e| e.to_string())?;
     let duration = scenario.duration.unwrap_or(4.0);
     let kin = kinematic_pipeline(&scenario, duration)?;
+    // The closed loop at h = 10 µs dominates the cost: a quick run tracks the first 0.6 s
+    // (the collision window included).
+    let tracked = budget.pick(duration, 0.6);
     let nominal = scenario.model.clone();
     let desc = crate::robots::resolve(&scenario.robot)?;
     let n = nominal.nq();
@@ -287,7 +290,7 @@ pub fn run(dir: &Path) -> Result<Experiment, String> {
                 truth,
                 &nominal,
                 &kin.reference,
-                duration,
+                tracked,
             )
         })
         .collect::<Result<_, _>>()?;
@@ -568,7 +571,7 @@ pub fn run(dir: &Path) -> Result<Experiment, String> {
     let summary = json!({
         "experiment": "case-study",
         "seed": {"uncertainty": UNCERTAINTY_SEED, "disturbance": DISTURBANCE_SEED},
-        "settings": {"h": H, "ik_rate_hz": 1.0 / DT_IK, "duration_s": duration, "uncertainty": UNCERTAINTY, "collision_window_s": COLLISION_WINDOW},
+        "settings": {"h": H, "ik_rate_hz": 1.0 / DT_IK, "duration_s": duration, "tracked_s": tracked, "uncertainty": UNCERTAINTY, "collision_window_s": COLLISION_WINDOW},
         "kinematic": {"replans_s": kin.replans, "min_link_clearance_m": kin.min_clearance, "max_active_oca_rows": kin.max_active, "final_main_task_error": {"position_m": kin.final_error.0, "orientation_rad": kin.final_error.1}},
         "runs": runs.iter().map(run_json).collect::<Vec<_>>(),
         "claims": claims.iter().map(Claim::to_json).collect::<Vec<_>>(),

@@ -5,7 +5,7 @@
 
 use crate::figures::{GridPanel, Panel, Series, bar_chart, grid_panels, line_plot, panels};
 use crate::output::{write_atomic, write_json};
-use crate::reproduce::{Claim, Experiment};
+use crate::reproduce::{Budget, Claim, Experiment};
 use modex_design_opt::design_problem::OBJECTIVES;
 use modex_design_opt::utility::{
     RequirementGrid, UtilityShape, requirement_sensitivity, torque_utility, weight_sensitivity,
@@ -32,7 +32,9 @@ fn err(e: modex_design_opt::DesignError) -> String {
 }
 
 /// Runs E1 and the continuous search.
-pub fn run(dir: &Path) -> Result<Experiment, String> {
+pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
+    let population = budget.pick(POPULATION, 8);
+    let generations = budget.pick(GENERATIONS, 1);
     let params = DesignParameters::default();
     let closed = closed_form_alternatives(&params).map_err(err)?;
     let utilities = UtilityConfig::default();
@@ -48,6 +50,7 @@ pub fn run(dir: &Path) -> Result<Experiment, String> {
     // The physically computed counterparts (SPEC §2.14 "recommended extra").
     let numeric_config = NumericConfig {
         seed: SEED,
+        samples: budget.pick(NumericConfig::default().samples, 20_000),
         ..NumericConfig::default()
     };
     let numeric = numeric_alternatives(&params, &[1, 2, 3, 4], &numeric_config).map_err(err)?;
@@ -225,12 +228,13 @@ pub fn run(dir: &Path) -> Result<Experiment, String> {
     // The continuous search (beyond the dissertation).
     let problem_config = DesignProblemConfig {
         seed: SEED,
+        workspace_samples: budget.pick(DesignProblemConfig::default().workspace_samples, 5_000),
         ..DesignProblemConfig::default()
     };
     let problem = DesignProblem::new(problem_config).map_err(err)?;
     let options = Nsga2Options {
-        population: POPULATION,
-        generations: GENERATIONS,
+        population,
+        generations,
         seed: SEED,
         ..Nsga2Options::default()
     };
@@ -279,7 +283,7 @@ pub fn run(dir: &Path) -> Result<Experiment, String> {
     panels(
         &dir.join("fig_pareto_front.svg"),
         &format!(
-            "NSGA-II non-dominated designs (population {POPULATION}, {GENERATIONS} generations, seed {SEED})"
+            "NSGA-II non-dominated designs (population {population}, {generations} generations, seed {SEED})"
         ),
         &[
             Panel {
@@ -386,7 +390,7 @@ pub fn run(dir: &Path) -> Result<Experiment, String> {
         "numeric": {"config": numeric_config, "volume_cm3": wn, "torque_nm": tn, "volume_converged": numeric.iter().map(|n| n.volume.converged).collect::<Vec<_>>(), "non_dominated": numeric_front, "default": numeric_default, "linear": numeric_linear},
         "k1_sensitivity": {"default": k_sat, "linear": k_lin},
         "requirement_map": map,
-        "search": {"objectives": OBJECTIVES, "population": POPULATION, "generations": report.generations, "evaluations": report.evaluations, "problem": problem_config, "pareto_size": pareto.len()},
+        "search": {"objectives": OBJECTIVES, "population": population, "generations": report.generations, "evaluations": report.evaluations, "problem": problem_config, "pareto_size": pareto.len()},
         "errata": errata,
         "claims": claims.iter().map(Claim::to_json).collect::<Vec<_>>(),
     });

@@ -4,7 +4,7 @@
 
 use crate::figures::{Series, line_plot};
 use crate::output::{write_atomic, write_json};
-use crate::reproduce::{Claim, Experiment};
+use crate::reproduce::{Budget, Claim, Experiment};
 use modex_dynamics::{
     Data, GlobalForm, crba, generalized_gravity, rnea, rnea_without_gravity, static_torque_sweep,
 };
@@ -32,7 +32,8 @@ fn scale(a: &[f64]) -> f64 {
 }
 
 /// Runs the experiment on the 7-DOF robot.
-pub fn run(model: &Model, dir: &Path) -> Result<Experiment, String> {
+pub fn run(model: &Model, dir: &Path, budget: Budget) -> Result<Experiment, String> {
+    let states = budget.pick(STATES, 20);
     let n = model.nq();
     let e = |x: modex_dynamics::DynamicsError| x.to_string();
     // E2: all revolute joints at the same angle a, prismatic joints at 0.
@@ -103,7 +104,7 @@ pub fn run(model: &Model, dir: &Path) -> Result<Experiment, String> {
     let mut rng = ChaCha8Rng::seed_from_u64(SEED);
     let (mut d_tau, mut d_m, mut d_phi, mut d_jt, mut power, mut asym) =
         (0.0_f64, 0.0_f64, 0.0_f64, 0.0_f64, 0.0_f64, 0.0_f64);
-    for _ in 0..STATES {
+    for _ in 0..states {
         let u: Vec<f64> = (0..n).map(|_| rng.random::<f64>()).collect();
         let q = model.configuration_from_unit(&u);
         let qd: Vec<f64> = (0..n).map(|_| rng.random_range(-1.5..1.5)).collect();
@@ -180,7 +181,7 @@ pub fn run(model: &Model, dir: &Path) -> Result<Experiment, String> {
          "evidence": format!("with dV0 = 0 the gravity term vanishes (max |phi| = {:.1e}) while the true phi has max |phi| = {:.4} at q_ref", phi_without.iter().fold(0.0_f64, |m, x| m.max(x.abs())), scale(&phi_ref))},
         {"id": "D2.13", "equation": "joint screws S_i", "printed": "S_i = (w_i, 0) for every joint", "corrected": "prismatic S_i = (0, v_i)",
          "evidence": "prismatic joints 1 and 4 need a linear screw; the model uses (v, 0) in (v, w) order and the reference comparison with Pinocchio holds"},
-        {"id": "D2.16", "equation": "eq. 37", "printed": "Ad*_{f^-1_{i+1,i}}, tau_i = S_i^T F", "corrected": "Ad*_{f^-1_{i,i+1}} F_{i+1}, tau_i = S_i^T F_i", "evidence": format!("recursive tau equals the global form to {d_tau:.1e} (relative) over {STATES} states")},
+        {"id": "D2.16", "equation": "eq. 37", "printed": "Ad*_{f^-1_{i+1,i}}, tau_i = S_i^T F", "corrected": "Ad*_{f^-1_{i,i+1}} F_{i+1}, tau_i = S_i^T F_i", "evidence": format!("recursive tau equals the global form to {d_tau:.1e} (relative) over {states} states")},
         {"id": "D2.17", "equation": "eq. 38", "printed": "dV = G S dV + ...", "corrected": "dV = G S qdd + G ad_{S qd} Gamma V + G P0 dV0", "evidence": format!("global M equals CRBA to {d_m:.1e}, global phi equals RNEA(q,0,0) to {d_phi:.1e}")},
         {"id": "D2.18", "equation": "eq. 39 J_t", "printed": "J_t = P_t G S", "corrected": "J_t = P_t^T G S, the tool's body Jacobian", "evidence": format!("equals the kinematic body Jacobian to {d_jt:.1e}")},
         {"id": "Appendix G(q)", "equation": "Appendix", "printed": "G(q) = [g m11 ... g m77]^T", "corrected": "phi(q) = RNEA(q, 0, 0)",
@@ -219,7 +220,7 @@ pub fn run(model: &Model, dir: &Path) -> Result<Experiment, String> {
         "spec": ["E2", "2.7"],
         "robot": model.name,
         "seed": SEED,
-        "states": STATES,
+        "states": states,
         "static_torque_at_30_deg": at30,
         "joint3_largest_revolute_for_all_a": joint3_largest,
         "global_vs_recursive": {"tau_rel": d_tau, "mass_matrix_rel": d_m, "gravity_rel": d_phi, "tool_jacobian_abs": d_jt},
@@ -248,7 +249,7 @@ pub fn run(model: &Model, dir: &Path) -> Result<Experiment, String> {
     }
     let _ = writeln!(
         md,
-        "\n![revolute](fig4_static_torques_revolute.svg)\n\n## Recursive vs global form ({STATES} states, seed {SEED})\n"
+        "\n![revolute](fig4_static_torques_revolute.svg)\n\n## Recursive vs global form ({states} states, seed {SEED})\n"
     );
     let _ = writeln!(
         md,

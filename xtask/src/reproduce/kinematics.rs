@@ -3,7 +3,7 @@
 //! printed entries and twists that are wrong.
 
 use crate::output::{write_atomic, write_json};
-use crate::reproduce::{Claim, Experiment};
+use crate::reproduce::{Budget, Claim, Experiment};
 use modex_kinematics::closed_form::{
     corrected_twists, eq11_printed_twists, eq13_entries, eq16_entries, fk_7dof,
     jacobian_space_compact,
@@ -29,7 +29,8 @@ fn lengths(model: &Model) -> Result<[f64; 7], String> {
 }
 
 /// Runs E3 on the 7-DOF robot and writes `summary.json` and `report.md` into `dir`.
-pub fn run(model: &Model, dir: &Path) -> Result<Experiment, String> {
+pub fn run(model: &Model, dir: &Path, budget: Budget) -> Result<Experiment, String> {
+    let samples = budget.pick(SAMPLES, 100);
     let l = lengths(model)?;
     let mut data = model.create_data();
     let mut rng = ChaCha8Rng::seed_from_u64(SEED);
@@ -39,7 +40,7 @@ pub fn run(model: &Model, dir: &Path) -> Result<Experiment, String> {
     let mut entry_err: BTreeMap<&str, f64> = BTreeMap::new();
     let mut t34_residual = 0.0_f64;
     let h = 1e-6;
-    for _ in 0..SAMPLES {
+    for _ in 0..samples {
         let u: Vec<f64> = (0..7).map(|_| rng.random::<f64>()).collect();
         let q = model.configuration_from_unit(&u);
         let q7: [f64; 7] = q.clone().try_into().map_err(|_| "7 joints")?;
@@ -148,7 +149,7 @@ pub fn run(model: &Model, dir: &Path) -> Result<Experiment, String> {
                 "equation": format!("eq. {} entry {n}", if n.starts_with('T') { 13 } else { 16 }),
                 "printed": "as printed",
                 "corrected": "the PoE / Ad-based value (SPEC §2.2, §2.3)",
-                "evidence": format!("max |printed − computed| = {:.3e} over {SAMPLES} random states", entry_err.get(n).copied().unwrap_or(0.0)),
+                "evidence": format!("max |printed − computed| = {:.3e} over {samples} random states", entry_err.get(n).copied().unwrap_or(0.0)),
             })
         })
         .collect();
@@ -169,7 +170,7 @@ pub fn run(model: &Model, dir: &Path) -> Result<Experiment, String> {
         "spec": "E3",
         "robot": model.name,
         "seed": SEED,
-        "samples": SAMPLES,
+        "samples": samples,
         "max_abs_poe_minus_closed_form": max_closed_form,
         "max_abs_adjoint_minus_compact_jacobian": max_compact,
         "max_rel_jacobian_minus_central_fd": max_fd,
@@ -186,7 +187,7 @@ pub fn run(model: &Model, dir: &Path) -> Result<Experiment, String> {
     let _ = writeln!(md, "# E3 — kinematic tables (eqs. 10–16)\n");
     let _ = writeln!(
         md,
-        "Robot `{}`, {SAMPLES} random in-limit configurations, seed {SEED}.\n",
+        "Robot `{}`, {samples} random in-limit configurations, seed {SEED}.\n",
         model.name
     );
     let _ = writeln!(md, "| check | max error |\n|---|---|");

@@ -45,6 +45,31 @@ impl Claim {
     }
 }
 
+/// How much work the experiments do.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Budget {
+    /// The sizes the dissertation's results need (the default).
+    Full,
+    /// `--quick`: every code path, figure and claim with small sample counts; its numbers
+    /// are a smoke test, not evidence.
+    Quick,
+}
+
+impl Budget {
+    /// `full` in a full run, `quick` in a smoke run.
+    pub fn pick<T>(self, full: T, quick: T) -> T {
+        match self {
+            Budget::Full => full,
+            Budget::Quick => quick,
+        }
+    }
+
+    /// The name recorded with results ("full" or "quick").
+    pub fn name(self) -> &'static str {
+        self.pick("full", "quick")
+    }
+}
+
 /// The outcome of one experiment.
 pub struct Experiment {
     /// Its name (the output folder).
@@ -102,8 +127,12 @@ pub const EXPERIMENTS: &[(&str, &str)] = &[
 /// The configuration an output folder's results come from: the embedded input fixtures
 /// (robot and scenario files), hashed. Code changes are not part of it: results are
 /// regenerated from code, never edited, so a rebuild may overwrite them.
-pub fn config_fingerprint() -> String {
-    let mut text = String::new();
+pub fn config_fingerprint(budget: Budget) -> String {
+    // A quick run's results are not a full run's: they never share a folder silently.
+    let mut text = match budget {
+        Budget::Full => String::new(),
+        Budget::Quick => String::from("budget quick\n"),
+    };
     for (name, body) in crate::robots::EMBEDDED {
         text.push_str(name);
         text.push('\n');
@@ -129,9 +158,9 @@ pub fn config_fingerprint() -> String {
 
 /// Refuses an output folder that holds results of another configuration (or files that are
 /// not a modex reproduction) unless `force`; records this configuration in `config.json`.
-pub fn check_output_folder(out: &Path, force: bool) -> Result<(), String> {
+pub fn check_output_folder(out: &Path, force: bool, budget: Budget) -> Result<(), String> {
     let marker = out.join("config.json");
-    let fingerprint = config_fingerprint();
+    let fingerprint = config_fingerprint(budget);
     let nonempty = std::fs::read_dir(out).is_ok_and(|mut d| d.next().is_some());
     if nonempty && !force {
         let previous = std::fs::read_to_string(&marker)
@@ -159,12 +188,12 @@ pub fn check_output_folder(out: &Path, force: bool) -> Result<(), String> {
     std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     write_json(
         &marker,
-        &json!({"fingerprint": fingerprint, "fixtures": crate::robots::EMBEDDED.iter().map(|(n, _)| *n).collect::<Vec<_>>()}),
+        &json!({"fingerprint": fingerprint, "budget": budget.name(), "fixtures": crate::robots::EMBEDDED.iter().map(|(n, _)| *n).collect::<Vec<_>>()}),
     )
 }
 
 /// Runs the named experiments (all when empty) and writes the index.
-pub fn run(names: &[String], out: &Path) -> Result<(), String> {
+pub fn run(names: &[String], out: &Path, budget: Budget) -> Result<(), String> {
     let selected: Vec<&str> = if names.is_empty() || names.iter().any(|n| n == "all") {
         EXPERIMENTS.iter().map(|(n, _)| *n).collect()
     } else {
@@ -187,19 +216,23 @@ pub fn run(names: &[String], out: &Path) -> Result<(), String> {
         let start = std::time::Instant::now();
         progress.set_message(name.to_string());
         let dir = experiment_dir(out, name)?;
-        let exp = match name {
-            "kinematics" => kinematics::run(&robot, &dir)?,
-            "dynamics" => dynamics::run(&robot, &dir)?,
-            "design" => design::run(&dir)?,
-            "singularity" => singularity::run(&robot, &dir)?,
+        let mut exp = match name {
+            "kinematics" => kinematics::run(&robot, &dir, budget)?,
+            "dynamics" => dynamics::run(&robot, &dir, budget)?,
+            "design" => design::run(&dir, budget)?,
+            "singularity" => singularity::run(&robot, &dir, budget)?,
             "manipulability" => manipulability::run(&robot, &dir)?,
-            "workspace" => workspace::run(&robot, &dir)?,
-            "single-link" => single_link::run(&dir)?,
-            "robustness" => robustness::run(&dir)?,
-            "planning" => planning::run(&dir)?,
-            "case-study" => case_study::run(&dir)?,
+            "workspace" => workspace::run(&robot, &dir, budget)?,
+            "single-link" => single_link::run(&dir, budget)?,
+            "robustness" => robustness::run(&dir, budget)?,
+            "planning" => planning::run(&dir, budget)?,
+            "case-study" => case_study::run(&dir, budget)?,
             other => return Err(format!("experiment `{other}` is listed but not wired")),
         };
+        if let Some(summary) = exp.summary.as_object_mut() {
+            summary.insert("budget".into(), json!(budget.name()));
+        }
+        crate::output::write_json(&dir.join("summary.json"), &exp.summary)?;
         progress.suspend(|| {
             eprintln!(
                 "reproduce {name}: done in {:.2} s -> {}",
@@ -215,10 +248,12 @@ pub fn run(names: &[String], out: &Path) -> Result<(), String> {
     }
     progress.finish_and_clear();
     let index = json!({
+        "budget": budget.name(),
         "experiments": results.iter().map(|e| json!({"name": e.name, "seed": e.summary.get("seed"), "claims": e.claims.iter().map(Claim::to_json).collect::<Vec<_>>()})).collect::<Vec<_>>(),
     });
     write_json(&out.join("index.json"), &index)?;
     let info = crate::report::RunInfo {
+        budget,
         revision: crate::output::git_revision(),
         seconds: run_start.elapsed().as_secs_f64(),
         ran: results.iter().map(|e| e.name.clone()).collect(),

@@ -7,7 +7,7 @@
 
 use crate::figures::{Panel, Series, line_plot, panels};
 use crate::output::{workspace_root, write_atomic, write_json};
-use crate::reproduce::{Claim, Experiment};
+use crate::reproduce::{Budget, Claim, Experiment};
 use glam::DVec3;
 use modex_kinematics::{Model, Obstacle, Scene, tool_pose};
 use modex_lie::{Se3, Twist, so3};
@@ -547,7 +547,7 @@ struct BaselineRow {
     time_ms: f64,
 }
 
-fn baselines(root: &Path) -> Result<(Vec<BaselineRow>, String), String> {
+fn baselines(root: &Path, rrt_trials: u64) -> Result<(Vec<BaselineRow>, String), String> {
     let dir = root.join("fixtures/scenarios/local-minima");
     let mut rows = Vec::new();
     let mut trials_csv = String::from(
@@ -591,7 +591,7 @@ fn baselines(root: &Path) -> Result<(Vec<BaselineRow>, String), String> {
         let (mut ok, mut lengths, mut capsule, mut tip) =
             (0, Vec::new(), f64::INFINITY, f64::INFINITY);
         let (mut iterations, mut checks, mut times) = (Vec::new(), Vec::new(), Vec::new());
-        for stream in 0..RRT_TRIALS {
+        for stream in 0..rrt_trials {
             let options = RrtOptions {
                 seed: SEED,
                 stream,
@@ -626,10 +626,10 @@ fn baselines(root: &Path) -> Result<(Vec<BaselineRow>, String), String> {
         }
         rows.push(BaselineRow {
             scene: name.into(),
-            planner: format!("RRT-Connect ({RRT_TRIALS} seeds)"),
-            trials: RRT_TRIALS,
+            planner: format!("RRT-Connect ({rrt_trials} seeds)"),
+            trials: rrt_trials,
             successes: ok,
-            status: format!("{ok}/{RRT_TRIALS} Converged"),
+            status: format!("{ok}/{rrt_trials} Converged"),
             final_goal_distance_mm: None,
             path_length_mm: median(&lengths),
             clearance_mm: capsule,
@@ -809,7 +809,8 @@ fn fig22(path: &Path, f: &Fig22) -> Result<(), String> {
 // ---------------------------------------------------------------------------------------
 
 /// Runs the experiment into `dir`.
-pub fn run(dir: &Path) -> Result<Experiment, String> {
+pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
+    let rrt_trials = budget.pick(RRT_TRIALS, 2);
     let root = workspace_root();
     let s = load_scenario(&root.join("fixtures/scenarios/case-study.toml")).map_err(err)?;
     let duration = s.duration.unwrap_or(4.0);
@@ -981,7 +982,7 @@ pub fn run(dir: &Path) -> Result<Experiment, String> {
     ik.push(sensing_run(&s, &timing, duration)?);
 
     // 4. The baselines.
-    let (rows, trials_csv) = baselines(&root)?;
+    let (rows, trials_csv) = baselines(&root, rrt_trials)?;
 
     // ---- outputs
     fig22(
@@ -1496,7 +1497,7 @@ pub fn run(dir: &Path) -> Result<Experiment, String> {
             "iterations": r.iterations, "evaluations": r.evaluations, "evaluations_of": r.evaluations_of,
             "median_time_ms": r.time_ms,
         })).collect::<Vec<_>>(),
-        "rrt": {"seed": SEED, "trials": RRT_TRIALS},
+        "rrt": {"seed": SEED, "trials": rrt_trials},
         "claims": claims.iter().map(Claim::to_json).collect::<Vec<_>>(),
         "errata": errata,
     });
@@ -1604,8 +1605,8 @@ pub fn run(dir: &Path) -> Result<Experiment, String> {
     );
     let _ = writeln!(
         report,
-        "\n## Baselines (`fixtures/scenarios/local-minima/`)\n\nAPF clearances are of the **tool point** to the obstacles; RRT-Connect's are of the **link capsules** (the tool point's in brackets). RRT-Connect: {RRT_TRIALS} trials, seed {SEED}, streams 0–{}; its path length is the tool-tip path, median over the successful trials, its clearance the smallest over them. Times: wall time, median over {TIMING_REPETITIONS} repetitions (APF) or over the trials (RRT).\n\n| scene | planner | success | status | path length (mm) | min clearance (mm) | iterations | evaluations | time (ms) |\n|---|---|---|---|---|---|---|---|---|",
-        RRT_TRIALS - 1
+        "\n## Baselines (`fixtures/scenarios/local-minima/`)\n\nAPF clearances are of the **tool point** to the obstacles; RRT-Connect's are of the **link capsules** (the tool point's in brackets). RRT-Connect: {rrt_trials} trials, seed {SEED}, streams 0–{}; its path length is the tool-tip path, median over the successful trials, its clearance the smallest over them. Times: wall time, median over {TIMING_REPETITIONS} repetitions (APF) or over the trials (RRT).\n\n| scene | planner | success | status | path length (mm) | min clearance (mm) | iterations | evaluations | time (ms) |\n|---|---|---|---|---|---|---|---|---|",
+        rrt_trials - 1
     );
     for r in &rows {
         let _ = writeln!(

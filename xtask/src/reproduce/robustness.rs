@@ -4,7 +4,7 @@
 
 use crate::figures::{Panel, Series, panels};
 use crate::output::{write_atomic, write_json};
-use crate::reproduce::{Claim, Experiment};
+use crate::reproduce::{Budget, Claim, Experiment};
 use modex_design_opt::sweep::run_all;
 use modex_sim::RunStatus;
 use modex_sim::monte_carlo::{MonteCarloRun, SingleLinkMonteCarlo, SingleLinkMonteCarloConfig};
@@ -28,8 +28,9 @@ fn quantile(sorted: &[f64], p: f64) -> f64 {
 }
 
 /// Runs the Monte Carlo.
-pub fn run(dir: &Path) -> Result<Experiment, String> {
-    let config = SingleLinkMonteCarloConfig::e8(&LABELS, DRAWS, SEED).map_err(|e| e.to_string())?;
+pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
+    let draws = budget.pick(DRAWS, 3);
+    let config = SingleLinkMonteCarloConfig::e8(&LABELS, draws, SEED).map_err(|e| e.to_string())?;
     let sweep = SingleLinkMonteCarlo::new(config.clone()).map_err(|e| e.to_string())?;
     let start = std::time::Instant::now();
     let runs: Vec<MonteCarloRun> = run_all(&sweep).map_err(|e| e.to_string())?;
@@ -105,13 +106,13 @@ pub fn run(dir: &Path) -> Result<Experiment, String> {
     }
     panels(
         &dir.join("fig_robustness_error_cdf.svg"),
-        &format!("E8 over {DRAWS} uncertainty draws (±10 %): distribution of the last-cycle error"),
+        &format!("E8 over {draws} uncertainty draws (±10 %): distribution of the last-cycle error"),
         &ecdf_panels,
         3,
     )?;
     // Claims across draws: law B vs SMC, draw by draw.
     let pair = |a: &str, b: &str, f: &dyn Fn(&MonteCarloRun, &MonteCarloRun) -> bool| -> usize {
-        (0..DRAWS)
+        (0..draws)
             .filter(|&d| {
                 let x = runs.iter().find(|r| r.controller == a && r.draw == d);
                 let y = runs.iter().find(|r| r.controller == b && r.draw == d);
@@ -141,41 +142,41 @@ pub fn run(dir: &Path) -> Result<Experiment, String> {
         Claim::new(
             "E8-C1-mc",
             "BELBIC-SMC gives smaller tracking errors than SMC, robustly over the uncertainty",
-            if smaller_error == DRAWS as usize {
+            if smaller_error == draws as usize {
                 "reproduced"
             } else {
                 "not reproduced"
             },
             format!(
-                "law B has a smaller last-cycle RMS error than SMC on every joint in {smaller_error}/{DRAWS} draws"
+                "law B has a smaller last-cycle RMS error than SMC on every joint in {smaller_error}/{draws} draws"
             ),
         ),
         Claim::new(
             "E8-C3-mc",
             "BELBIC-SMC chatters less than SMC, robustly over the uncertainty",
-            if less_chatter == DRAWS as usize {
+            if less_chatter == draws as usize {
                 "reproduced under stated assumptions"
             } else {
                 "not reproduced"
             },
             format!(
-                "law B (the sign-consistent variant) has less input variation than SMC on every joint in {less_chatter}/{DRAWS} draws"
+                "law B (the sign-consistent variant) has less input variation than SMC on every joint in {less_chatter}/{draws} draws"
             ),
         ),
         Claim::new(
             "E8-lawA-mc",
             "the literal BELBIC-SMC law is stable under the stated uncertainty",
-            if law_a_done == DRAWS as usize {
+            if law_a_done == draws as usize {
                 "reproduced"
             } else {
                 "not reproduced"
             },
-            format!("law A completed {law_a_done}/{DRAWS} draws (the others diverged)"),
+            format!("law A completed {law_a_done}/{draws} draws (the others diverged)"),
         ),
     ];
     let summary = json!({
         "experiment": "robustness",
-        "seed": {"first_draw_seed": SEED, "draws": DRAWS},
+        "seed": {"first_draw_seed": SEED, "draws": draws},
         "config": config,
         "tasks": runs.len(),
         "wall_time_s": seconds,
@@ -184,9 +185,9 @@ pub fn run(dir: &Path) -> Result<Experiment, String> {
     });
     write_json(&dir.join("summary.json"), &summary)?;
     let mut md = format!(
-        "# E8 Monte Carlo — {DRAWS} draws of ±10 % uncertainty per controller\n\n{} runs in {seconds:.1} s (seeds {SEED}..{}). Per run: `runs.csv`.\n\n| controller | completed | median last-cycle RMS(e) (j1, j2, j3) | median TV/s |\n|---|---|---|---|\n",
+        "# E8 Monte Carlo — {draws} draws of ±10 % uncertainty per controller\n\n{} runs in {seconds:.1} s (seeds {SEED}..{}). Per run: `runs.csv`.\n\n| controller | completed | median last-cycle RMS(e) (j1, j2, j3) | median TV/s |\n|---|---|---|---|\n",
         runs.len(),
-        SEED + DRAWS - 1
+        SEED + draws - 1
     );
     for s in summary["controllers"].as_array().into_iter().flatten() {
         let med = |key: &str| -> String {

@@ -4,7 +4,7 @@
 
 use crate::figures::{Panel, Series, panels};
 use crate::output::{write_atomic, write_json};
-use crate::reproduce::{Claim, Experiment};
+use crate::reproduce::{Budget, Claim, Experiment};
 use modex_design_opt::sweep::run_all;
 use modex_dynamics::perturb::{ParameterFactors, perturbed_model};
 use modex_kinematics::Model;
@@ -70,7 +70,8 @@ fn reversal_concentration(series: &[f64], ts: f64) -> (f64, f64) {
 }
 
 /// Runs E8.
-pub fn run(dir: &Path) -> Result<Experiment, String> {
+pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
+    let draws = budget.pick(DRAWS, 2);
     let desc = e8::description();
     let nominal = Model::from_description(&desc).map_err(|e| e.to_string())?;
     let worst = perturbed_model(&desc, &ParameterFactors::uniform(3, WORST_CASE))
@@ -98,7 +99,7 @@ pub fn run(dir: &Path) -> Result<Experiment, String> {
     // runs at a larger size.
     let mc_labels = ["smc-sign", "belbic-smc-law-b", "belbic-smc-law-a"];
     let mc_config =
-        SingleLinkMonteCarloConfig::e8(&mc_labels, DRAWS, 0).map_err(|e| e.to_string())?;
+        SingleLinkMonteCarloConfig::e8(&mc_labels, draws, 0).map_err(|e| e.to_string())?;
     let mc: Vec<MonteCarloRun> =
         run_all(&SingleLinkMonteCarlo::new(mc_config).map_err(|e| e.to_string())?)
             .map_err(|e| e.to_string())?;
@@ -332,7 +333,7 @@ pub fn run(dir: &Path) -> Result<Experiment, String> {
             "the literal law (eqs. 65–69) is a working controller",
             verdict(!law_a_diverged && mc_law_a_diverged == 0),
             format!(
-                "law A worst case: {}; diverged in {mc_law_a_diverged}/{DRAWS} uncertainty draws (SPEC §2.12: the integral cannot correct the sign of s)",
+                "law A worst case: {}; diverged in {mc_law_a_diverged}/{draws} uncertainty draws (SPEC §2.12: the integral cannot correct the sign of s)",
                 status_json(law_a)
             ),
         ),
@@ -356,7 +357,7 @@ pub fn run(dir: &Path) -> Result<Experiment, String> {
         .collect();
     let summary = json!({
         "experiment": "single-link",
-        "seed": {"uncertainty_draws": format!("0..{DRAWS}")},
+        "seed": {"uncertainty_draws": format!("0..{draws}")},
         "settings": {"h": 1e-5, "duration_s": DURATION, "period_s": PERIOD, "worst_case": WORST_CASE, "disturbance": "eq. 78"},
         "worst_case": CONTROLLERS.iter().zip(&main).map(|(l, r)| json!({"controller": l, "metrics": metrics_json(r)})).collect::<Vec<_>>(),
         "monte_carlo": mc_summary,

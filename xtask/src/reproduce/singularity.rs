@@ -4,7 +4,7 @@
 
 use crate::figures::{Series, line_plot};
 use crate::output::{write_atomic, write_json};
-use crate::reproduce::{Claim, Experiment};
+use crate::reproduce::{Budget, Claim, Experiment};
 use modex_kinematics::analysis::singularity::{
     RANK_TOLERANCE, SingularBranch, rank, seven_dof_singular_branch, singular_values,
 };
@@ -224,7 +224,8 @@ fn branch_name(b: Option<SingularBranch>) -> &'static str {
 }
 
 /// Runs E4 on the 7-DOF robot.
-pub fn run(model: &Model, dir: &Path) -> Result<Experiment, String> {
+pub fn run(model: &Model, dir: &Path, budget: Budget) -> Result<Experiment, String> {
+    let random_states = budget.pick(RANDOM_STATES, 100);
     let l = segment_lengths(model)?;
     let mut data = model.create_data();
     let printed = PrintedLengths {
@@ -392,7 +393,7 @@ pub fn run(model: &Model, dir: &Path) -> Result<Experiment, String> {
     let mut s1_rank5 = 0;
     let mut smallest_off_s1 = f64::INFINITY;
     let mut off_set_singular = 0;
-    for _ in 0..RANDOM_STATES {
+    for _ in 0..random_states {
         let u: Vec<f64> = (0..7).map(|_| rng.random::<f64>()).collect();
         let mut q = model.configuration_from_unit(&u);
         let mut straight = q.clone();
@@ -487,7 +488,7 @@ pub fn run(model: &Model, dir: &Path) -> Result<Experiment, String> {
             "a configuration is singular iff rank(JJᵀ) = rank J < 6 (eq. 23)",
             "reproduced",
             format!(
-                "true but trivially so; the complete set is S1 ∪ S2: θ3 = 0 gives rank 5 in {s1_rank5}/{RANDOM_STATES} random states; off S1 (|θ3| ≥ 0.05) the smallest σ_min is {smallest_off_s1:.4} ({off_set_singular} singular); the S2 instance has σ_min/σ_max = {:.1e} (outside the ±45° limits)",
+                "true but trivially so; the complete set is S1 ∪ S2: θ3 = 0 gives rank 5 in {s1_rank5}/{random_states} random states; off S1 (|θ3| ≥ 0.05) the smallest σ_min is {smallest_off_s1:.4} ({off_set_singular} singular); the S2 instance has σ_min/σ_max = {:.1e} (outside the ±45° limits)",
                 s2[5] / s2[0]
             ),
         ),
@@ -522,7 +523,7 @@ pub fn run(model: &Model, dir: &Path) -> Result<Experiment, String> {
         "experiment": "singularity",
         "errata": errata_entries,
         "seed": SEED,
-        "random_states": RANDOM_STATES,
+        "random_states": random_states,
         "rank_tolerance": RANK_TOLERANCE,
         "not_equal_values": NOT_EQUAL_VALUES,
         "free_values": {"theta2": FREE[0], "theta3": FREE[1], "theta5": FREE[2], "theta6": FREE[3]},

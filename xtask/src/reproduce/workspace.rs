@@ -5,7 +5,7 @@
 
 use crate::figures::{GridPanel, grid_panels};
 use crate::output::{write_atomic, write_json};
-use crate::reproduce::{Claim, Experiment};
+use crate::reproduce::{Budget, Claim, Experiment};
 use glam::DVec3;
 use modex_kinematics::analysis::workspace::{
     Occupancy, Plane, VolumeEstimate, projection, rotated_iou, sample_tool_positions,
@@ -159,10 +159,10 @@ struct ArmResult {
     projections: Vec<Occupancy>,
 }
 
-fn arm(name: &str, model: &Model) -> Result<ArmResult, String> {
+fn arm(name: &str, model: &Model, samples: usize) -> Result<ArmResult, String> {
     let e = |x: modex_kinematics::KinematicsError| x.to_string();
-    let volume = volume_with_convergence(model, ARM_SAMPLES, ARM_VOXEL, SEED).map_err(e)?;
-    let points = sample_tool_positions(model, ARM_SAMPLES, SEED).map_err(e)?;
+    let volume = volume_with_convergence(model, samples, ARM_VOXEL, SEED).map_err(e)?;
+    let points = sample_tool_positions(model, samples, SEED).map_err(e)?;
     let iou = IOU_ANGLES_DEG
         .iter()
         .map(|d| rotated_iou(&points, IOU_PIXEL, d.to_radians()))
@@ -189,7 +189,9 @@ fn arm(name: &str, model: &Model) -> Result<ArmResult, String> {
 }
 
 /// Runs E6 and E7; `model` is the proposed 7-DOF arm.
-pub fn run(model: &Model, dir: &Path) -> Result<Experiment, String> {
+pub fn run(model: &Model, dir: &Path, budget: Budget) -> Result<Experiment, String> {
+    let arm_samples = budget.pick(ARM_SAMPLES, 20_000);
+    let module_samples = budget.pick(MODULE_SAMPLES, 20_000);
     let e = |x: modex_kinematics::KinematicsError| x.to_string();
     // E6: one module, r = 40 mm and 180 mm; stroke, roll and pitch from the defaults.
     let module40 = single_module(0.040)?;
@@ -216,8 +218,8 @@ pub fn run(model: &Model, dir: &Path) -> Result<Experiment, String> {
         })
         .fold(0.0, f64::max);
     let stroke = defaults::STROKE;
-    let v40 = volume_with_convergence(&module40, MODULE_SAMPLES, MODULE_VOXEL, SEED).map_err(e)?;
-    let v180 = volume_with_convergence(&module180, ARM_SAMPLES, 0.002, SEED).map_err(e)?;
+    let v40 = volume_with_convergence(&module40, module_samples, MODULE_VOXEL, SEED).map_err(e)?;
+    let v180 = volume_with_convergence(&module180, arm_samples, 0.002, SEED).map_err(e)?;
     let analytic = |r: f64| 0.5 * PI * r * r * stroke;
     grid_panels(
         &dir.join("fig18_module_workspace.svg"),
@@ -251,8 +253,8 @@ pub fn run(model: &Model, dir: &Path) -> Result<Experiment, String> {
 
     // E7: the two 7-DOF arms.
     let jpl = crate::robots::model("jpl-serpentine")?;
-    let ours = arm("proposed", model)?;
-    let theirs = arm("jpl-serpentine", &jpl)?;
+    let ours = arm("proposed", model, arm_samples)?;
+    let theirs = arm("jpl-serpentine", &jpl, arm_samples)?;
     let planes = ["x-y", "x-z", "y-z"];
     let mut panels = Vec::new();
     for (k, p) in planes.iter().enumerate() {
@@ -344,7 +346,7 @@ pub fn run(model: &Model, dir: &Path) -> Result<Experiment, String> {
             "the proposed arm's workspace is smaller than the JPL serpentine arm's",
             verdict(smaller_ok, "reproduced"),
             format!(
-                "{:.0} cm³ vs {:.0} cm³ (5 mm voxels, N = {ARM_SAMPLES}; converged: {} / {}; the JPL volume still grows with N: {:.0} at 2N)",
+                "{:.0} cm³ vs {:.0} cm³ (5 mm voxels, N = {arm_samples}; converged: {} / {}; the JPL volume still grows with N: {:.0} at 2N)",
                 ours.volume.volume * 1e6,
                 theirs.volume.volume * 1e6,
                 ours.volume.converged,
@@ -399,7 +401,7 @@ pub fn run(model: &Model, dir: &Path) -> Result<Experiment, String> {
         },
         "proposed": arm_json(&ours),
         "jpl": arm_json(&theirs),
-        "settings": {"arm_samples": ARM_SAMPLES, "arm_voxel_m": ARM_VOXEL, "figure_pixel_m": FIGURE_PIXEL, "area_pixel_m": AREA_PIXEL, "iou_pixel_m": IOU_PIXEL},
+        "settings": {"arm_samples": arm_samples, "arm_voxel_m": ARM_VOXEL, "figure_pixel_m": FIGURE_PIXEL, "area_pixel_m": AREA_PIXEL, "iou_pixel_m": IOU_PIXEL},
         "claims": claims.iter().map(Claim::to_json).collect::<Vec<_>>(),
     });
     write_json(&dir.join("summary.json"), &summary)?;
