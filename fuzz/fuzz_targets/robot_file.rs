@@ -5,6 +5,9 @@
 
 #![no_main]
 
+#[path = "located.rs"]
+mod located;
+
 use libfuzzer_sys::fuzz_target;
 use modex_kinematics::parse_robot_str;
 
@@ -15,23 +18,12 @@ fuzz_target!(|data: &[u8]| {
     // byte-offset → (line, column) mapping get exercised too.
     let text = String::from_utf8_lossy(data);
     if let Err(e) = parse_robot_str(&text, FILE) {
-        // Errors from text always point into it: 1-based line and column (0 is reserved for
-        // "cannot read the file", which this entry point never returns).
-        assert!(e.line >= 1 && e.column >= 1, "unlocated error: {e:?}");
-        assert!(
-            e.line <= text.matches('\n').count() + 1,
-            "line beyond the text: {e:?}"
-        );
-        assert_eq!(e.file, FILE);
-        let shown = e.to_string();
-        let prefix = format!("{FILE}:{}:{}: ", e.line, e.column);
-        assert!(
-            shown.starts_with(&prefix),
-            "{shown:?} does not start with {prefix:?}"
-        );
-        assert!(
-            !e.problem.trim().is_empty(),
-            "an error that says nothing: {e:?}"
-        );
+        let at = located::Located {
+            file: &e.file,
+            line: e.line,
+            column: e.column,
+            problem: &e.problem,
+        };
+        located::assert_located(&text, FILE, at, &e);
     }
 });

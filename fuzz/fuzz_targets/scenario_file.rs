@@ -6,6 +6,9 @@
 
 #![no_main]
 
+#[path = "located.rs"]
+mod located;
+
 use libfuzzer_sys::fuzz_target;
 use modex_planner::parse_scenario_str;
 use std::path::Path;
@@ -17,22 +20,12 @@ fuzz_target!(|data: &[u8]| {
     // Lossy, not skipped: see robot_file.rs.
     let text = String::from_utf8_lossy(data);
     if let Err(e) = parse_scenario_str(&text, FILE, Path::new(ROBOTS)) {
-        // Errors from text always point into it (line 0 is only for unreadable files).
-        assert!(e.line >= 1 && e.column >= 1, "unlocated error: {e:?}");
-        assert!(
-            e.line <= text.matches('\n').count() + 1,
-            "line beyond the text: {e:?}"
-        );
-        assert_eq!(e.file, FILE);
-        let shown = e.to_string();
-        let prefix = format!("{FILE}:{}:{}: ", e.line, e.column);
-        assert!(
-            shown.starts_with(&prefix),
-            "{shown:?} does not start with {prefix:?}"
-        );
-        assert!(
-            !e.problem.trim().is_empty(),
-            "an error that says nothing: {e:?}"
-        );
+        let at = located::Located {
+            file: &e.file,
+            line: e.line,
+            column: e.column,
+            problem: &e.problem,
+        };
+        located::assert_located(&text, FILE, at, &e);
     }
 });
