@@ -59,6 +59,55 @@ pub fn git_revision() -> String {
         .unwrap_or_else(|| "unknown".to_string())
 }
 
+/// A sweep whose finished tasks advance a progress bar: the same config, seed, tasks and
+/// results as the sweep it wraps (so the same config hash and shard files).
+pub struct WithProgress<'a, S> {
+    /// The sweep run.
+    pub sweep: &'a S,
+    /// Advanced by one per finished task.
+    pub bar: indicatif::ProgressBar,
+}
+
+impl<S: modex_design_opt::Sweep> modex_design_opt::Sweep for WithProgress<'_, S> {
+    const KIND: &'static str = S::KIND;
+    type Config = S::Config;
+    type Output = S::Output;
+
+    fn config(&self) -> &S::Config {
+        self.sweep.config()
+    }
+
+    fn seed(&self) -> u64 {
+        self.sweep.seed()
+    }
+
+    fn task_count(&self) -> u64 {
+        self.sweep.task_count()
+    }
+
+    fn run_task(&self, task: u64) -> Result<S::Output, modex_design_opt::DesignError> {
+        let out = self.sweep.run_task(task);
+        self.bar.inc(1);
+        out
+    }
+}
+
+/// `sweep`'s tasks in task order (`run_all`), with a progress bar labelled `what`.
+pub fn run_all_with_progress<S: modex_design_opt::Sweep>(
+    sweep: &S,
+    what: &str,
+) -> Result<Vec<S::Output>, String> {
+    let bar = progress_bar(sweep.task_count());
+    bar.set_message(what.to_string());
+    let runs = modex_design_opt::sweep::run_all(&WithProgress {
+        sweep,
+        bar: bar.clone(),
+    })
+    .map_err(|e| e.to_string());
+    bar.finish_and_clear();
+    runs
+}
+
 /// A progress bar on standard error with a ticking elapsed time, hidden under `CI` or when
 /// standard error is not a terminal (so logs and pipes stay clean).
 pub fn progress_bar(len: u64) -> indicatif::ProgressBar {
@@ -66,7 +115,12 @@ pub fn progress_bar(len: u64) -> indicatif::ProgressBar {
     if std::env::var_os("CI").is_some() || !std::io::stderr().is_terminal() {
         return indicatif::ProgressBar::hidden();
     }
-    let bar = indicatif::ProgressBar::new(len);
+    // One MultiProgress for the process: an experiment's bar and the bar of a sweep inside it
+    // draw as two lines instead of overwriting each other.
+    static BARS: std::sync::OnceLock<indicatif::MultiProgress> = std::sync::OnceLock::new();
+    let bar = BARS
+        .get_or_init(indicatif::MultiProgress::new)
+        .add(indicatif::ProgressBar::new(len));
     if let Ok(style) = indicatif::ProgressStyle::with_template(
         "{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} {msg}",
     ) {

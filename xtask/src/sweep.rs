@@ -263,7 +263,18 @@ pub fn run(config: &Path, shard_arg: Option<&str>, out: &Path) -> Result<(), Str
 fn run_one<S: Sweep>(sweep: &S, shard: Shard, out: &Path) -> Result<(), String> {
     let hash = config_hash(sweep.config()).map_err(|e| e.to_string())?;
     let start = std::time::Instant::now();
-    match run_shard(sweep, shard, out).map_err(|e| e.to_string())? {
+    let bar = crate::output::progress_bar(shard.tasks(sweep.task_count()).count() as u64);
+    bar.set_message(format!("shard {}/{}", shard.index, shard.count));
+    let outcome = run_shard(
+        &crate::output::WithProgress {
+            sweep,
+            bar: bar.clone(),
+        },
+        shard,
+        out,
+    );
+    bar.finish_and_clear();
+    match outcome.map_err(|e| e.to_string())? {
         ShardOutcome::Written { path, .. } => eprintln!(
             "sweep {hash} ({}): shard {}/{} ({} of {} tasks) in {:.2} s -> {}",
             S::KIND,

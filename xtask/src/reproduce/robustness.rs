@@ -5,7 +5,6 @@
 use crate::figures::{Panel, Series, panels};
 use crate::output::{write_atomic, write_json};
 use crate::reproduce::{Budget, Claim, Experiment};
-use modex_design_opt::sweep::run_all;
 use modex_sim::RunStatus;
 use modex_sim::monte_carlo::{MonteCarloRun, SingleLinkMonteCarlo, SingleLinkMonteCarloConfig};
 use serde_json::json;
@@ -33,7 +32,8 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
     let config = SingleLinkMonteCarloConfig::e8(&LABELS, draws, SEED).map_err(|e| e.to_string())?;
     let sweep = SingleLinkMonteCarlo::new(config.clone()).map_err(|e| e.to_string())?;
     let start = std::time::Instant::now();
-    let runs: Vec<MonteCarloRun> = run_all(&sweep).map_err(|e| e.to_string())?;
+    let runs: Vec<MonteCarloRun> =
+        crate::output::run_all_with_progress(&sweep, "robustness: Monte Carlo runs")?;
     let seconds = start.elapsed().as_secs_f64();
     let mut csv = String::from("controller,draw,seed,completed,diverged_at_s");
     for j in 1..=3 {

@@ -5,7 +5,6 @@
 use crate::figures::{Panel, Series, panels};
 use crate::output::{write_atomic, write_json};
 use crate::reproduce::{Budget, Claim, Experiment};
-use modex_design_opt::sweep::run_all;
 use modex_dynamics::perturb::{ParameterFactors, perturbed_model};
 use modex_kinematics::Model;
 use modex_sim::e8::{self, CONTROLLERS, DURATION, PERIOD, options};
@@ -100,9 +99,10 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
     let mc_labels = ["smc-sign", "belbic-smc-law-b", "belbic-smc-law-a"];
     let mc_config =
         SingleLinkMonteCarloConfig::e8(&mc_labels, draws, 0).map_err(|e| e.to_string())?;
-    let mc: Vec<MonteCarloRun> =
-        run_all(&SingleLinkMonteCarlo::new(mc_config).map_err(|e| e.to_string())?)
-            .map_err(|e| e.to_string())?;
+    let mc: Vec<MonteCarloRun> = crate::output::run_all_with_progress(
+        &SingleLinkMonteCarlo::new(mc_config).map_err(|e| e.to_string())?,
+        "single-link: Monte Carlo runs",
+    )?;
     let completed = |r: &MonteCarloRun| matches!(r.status, RunStatus::Completed);
 
     // Figures 15–17 from the logs.
