@@ -152,7 +152,19 @@ proptest! {
         let (mut d1, mut d2) = (Data::new(&model), Data::new(&general));
         let close = |x: &[f64], y: &[f64]| x.iter().zip(y).all(|(p, q)| (p - q).abs() <= 1e-12 * (1.0 + q.abs()));
         prop_assert!(close(rnea(&model, &mut d1, &q, &v, &a).unwrap(), rnea(&general, &mut d2, &q, &v, &a).unwrap()));
-        prop_assert!(close(aba(&model, &mut d1, &q, &v, &a).unwrap(), aba(&general, &mut d2, &q, &v, &a).unwrap()));
+        // ABA solves M q̈ = τ − b: on a badly conditioned M (millimetre bodies next to heavy
+        // ones), two rounding orders can differ by cond(M)·ε in q̈ while both are exact
+        // solutions to rounding. So compare them as solutions: the residual of their
+        // difference, M (q̈₁ − q̈₂), against the size of the terms of M q̈.
+        let qdd1 = aba(&model, &mut d1, &q, &v, &a).unwrap().to_vec();
+        let qdd2 = aba(&general, &mut d2, &q, &v, &a).unwrap().to_vec();
+        let m = crba(&model, &mut d1, &q).unwrap().to_vec();
+        for i in 0..n {
+            let row = &m[i * n..(i + 1) * n];
+            let residual: f64 = row.iter().zip(qdd1.iter().zip(&qdd2)).map(|(mij, (x, y))| mij * (x - y)).sum();
+            let size: f64 = row.iter().zip(&qdd1).map(|(mij, x)| (mij * x).abs()).sum::<f64>() + a[i].abs();
+            prop_assert!(residual.abs() <= 1e-12 * (size + 1e-12), "row {}: residual {:e} of size {:e}; q̈ {} vs {}", i, residual, size, qdd1[i], qdd2[i]);
+        }
         prop_assert!(close(crba(&model, &mut d1, &q).unwrap(), crba(&general, &mut d2, &q).unwrap()));
         let g1 = modex_kinematics::tool_pose(&model, &q).unwrap();
         let g2 = modex_kinematics::tool_pose(&general, &q).unwrap();
