@@ -127,7 +127,12 @@ fn tool_positions_lanes(model: &Model, rows: &[f64], n: usize, out: &mut [DVec3]
     let mut v: [L; 3] = [[t.x; LANES], [t.y; LANES], [t.z; LANES]];
     let rotated_placements = !model.translation_placements;
     for (ji, j) in model.joints.iter().enumerate().rev() {
-        let q: L = std::array::from_fn(|l| rows[l * n + ji]);
+        // A plain loop, not `array::from_fn`: that one is not always inlined, and out of line
+        // it runs at the baseline width.
+        let mut q: L = [0.0; LANES];
+        for (l, ql) in q.iter_mut().enumerate() {
+            *ql = rows[l * n + ji];
+        }
         match j.motion {
             JointMotion::RevoluteX => rotate_lanes::<1, 2>(&mut v, &q),
             // R_y rotates the (z, x) plane.

@@ -75,18 +75,24 @@ pub fn sample_tool_positions(
                 let (words, qs) = (&mut words[..block.len() * n], &mut qs[..block.len() * n]);
                 // A bulk fill yields the same words as successive `next_u32` calls, faster.
                 rng.fill(words);
-                for (qs, words) in qs.chunks_mut(period).zip(words.chunks(period)) {
-                    for (((q, &w), &offset), &span) in
-                        qs.iter_mut().zip(words).zip(&offsets).zip(&spans)
-                    {
-                        *q = offset + span * unit_fraction(w);
-                    }
-                }
+                map_units(words, &offsets, &spans, period, qs);
                 tool_positions(model, qs, block)?;
             }
             Ok::<(), KinematicsError>(())
         })?;
     Ok(out)
+}
+
+crate::simd::widest_fn! {
+/// q = offset + span·u(w) for every sample word, with the joint maps repeated over `period`
+/// values (whole rows) so that one flat loop over equal-length slices vectorises.
+fn map_units / map_units_baseline(words: &[u32], offsets: &[f64], spans: &[f64], period: usize, qs: &mut [f64]) {
+    for (qs, words) in qs.chunks_mut(period).zip(words.chunks(period)) {
+        for (((q, &w), &offset), &span) in qs.iter_mut().zip(words).zip(offsets).zip(spans) {
+            *q = offset + span * unit_fraction(w);
+        }
+    }
+}
 }
 
 /// The unit fraction of a sample word: w·2⁻³² ∈ [0, 1), exact.
@@ -147,9 +153,11 @@ fn voxel_indices / voxel_indices_baseline(bx: &IndexBox<3>, voxel: f64, points: 
     let mut o = out.chunks_exact_mut(L);
     let mut p = points.chunks_exact(L);
     for (o, p) in (&mut o).zip(&mut p) {
-        let xs = std::array::from_fn(|l| p[l].x);
-        let ys = std::array::from_fn(|l| p[l].y);
-        let zs = std::array::from_fn(|l| p[l].z);
+        // Plain loops, not `array::from_fn` (not always inlined, and baseline out of line).
+        let (mut xs, mut ys, mut zs) = ([0.0; L], [0.0; L], [0.0; L]);
+        for l in 0..L {
+            (xs[l], ys[l], zs[l]) = (p[l].x, p[l].y, p[l].z);
+        }
         voxel_index_lanes(bx, voxel, [&xs, &ys, &zs], o);
     }
     let (o, p) = (o.into_remainder(), p.remainder());
@@ -167,7 +175,11 @@ fn voxel_indices / voxel_indices_baseline(bx: &IndexBox<3>, voxel: f64, points: 
 #[inline(always)]
 fn voxel_index_lanes(bx: &IndexBox<3>, voxel: f64, p: [&[f64; 8]; 3], out: &mut [u64]) {
     let axis = |a: usize| -> [u64; 8] {
-        std::array::from_fn(|l| (floor_i64(p[a][l] / voxel) as u64).wrapping_sub(bx.min[a] as u64))
+        let mut i = [0u64; 8];
+        for l in 0..8 {
+            i[l] = (floor_i64(p[a][l] / voxel) as u64).wrapping_sub(bx.min[a] as u64);
+        }
+        i
     };
     let (ix, iy, iz) = (axis(0), axis(1), axis(2));
     for l in 0..out.len() {
