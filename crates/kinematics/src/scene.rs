@@ -2,7 +2,7 @@
 
 use crate::error::KinematicsError;
 use crate::fk::body_point;
-use crate::model::{Data, Model};
+use crate::model::{Data, LinkCapsule, Model};
 use glam::{DQuat, DVec3};
 use modex_lie::Se3;
 use parry3d_f64::math::Pose;
@@ -278,20 +278,25 @@ pub struct LinkDistance {
     pub normal: DVec3,
 }
 
-/// The axis segment of capsule `k` in the world, from the frames of the last FK.
-pub fn capsule_segment(
-    model: &Model,
-    data: &Data,
-    k: usize,
-) -> Result<(DVec3, DVec3), KinematicsError> {
-    let c = model
+/// Capsule `k` of the model, or an index error naming it.
+fn capsule(model: &Model, k: usize) -> Result<&LinkCapsule, KinematicsError> {
+    model
         .capsules
         .get(k)
         .ok_or(KinematicsError::IndexOutOfRange {
             what: "capsule",
             index: k,
             len: model.capsules.len(),
-        })?;
+        })
+}
+
+/// The axis segment of capsule `k` in the world, from the frames of the last FK.
+pub fn capsule_segment(
+    model: &Model,
+    data: &Data,
+    k: usize,
+) -> Result<(DVec3, DVec3), KinematicsError> {
+    let c = capsule(model, k)?;
     Ok((
         body_point(model, data, c.start.0, c.start.1)?,
         body_point(model, data, c.end.0, c.end.1)?,
@@ -319,14 +324,7 @@ pub fn link_obstacle_distance_from_segment(
     (a, b): (DVec3, DVec3),
     o: usize,
 ) -> Result<LinkDistance, KinematicsError> {
-    let capsule = model
-        .capsules
-        .get(k)
-        .ok_or(KinematicsError::IndexOutOfRange {
-            what: "capsule",
-            index: k,
-            len: model.capsules.len(),
-        })?;
+    let capsule = capsule(model, k)?;
     let obstacle = scene
         .obstacles
         .get(o)
