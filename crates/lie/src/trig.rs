@@ -39,13 +39,7 @@ fn sin_cos_reduced(x: f64) -> (f64, f64) {
     // The low bits of the shifted mantissa are n mod 4 (two's complement for negative n).
     let quadrant = shifted.to_bits() & 3;
     let r = (x - n * PIO2_1) - n * PIO2_1T;
-    let z = r * r;
-    let s = r + r * z * (S1 + z * (S2 + z * (S3 + z * (S4 + z * (S5 + z * S6)))));
-    let w = z * z;
-    let poly = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
-    let hz = 0.5 * z;
-    let one_minus = 1.0 - hz;
-    let c = one_minus + (((1.0 - one_minus) - hz) + z * poly);
+    let (s, c) = sin_cos_kernel(r);
     // Rotate by the quadrant: q = 1 → (c, −s), 2 → (−s, −c), 3 → (−c, s), without branches.
     let swap = quadrant & 1 == 1;
     let (sv, cv) = if swap { (c, s) } else { (s, c) };
@@ -53,6 +47,24 @@ fn sin_cos_reduced(x: f64) -> (f64, f64) {
     let neg_c = (quadrant + 1) & 2 != 0;
     (if neg_s { -sv } else { sv }, if neg_c { -cv } else { cv })
 }
+
+/// fdlibm's kernels: (sin r, cos r) for |r| ≤ π/4.
+#[inline(always)]
+fn sin_cos_kernel(r: f64) -> (f64, f64) {
+    let z = r * r;
+    let s = r + r * z * (S1 + z * (S2 + z * (S3 + z * (S4 + z * (S5 + z * S6)))));
+    let w = z * z;
+    let poly = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
+    let hz = 0.5 * z;
+    let one_minus = 1.0 - hz;
+    let c = one_minus + (((1.0 - one_minus) - hz) + z * poly);
+    (s, c)
+}
+
+/// Largest |x| whose reduction gives n = 0: |x|·(2/π) rounds to at most 0.5, a tie the
+/// rounder breaks to even (0). There the reduced path computes r = x exactly and leaves the
+/// quadrant alone, so the kernel alone gives the same bits. (A ±45° pitch joint lies within.)
+const KERNEL_RANGE: f64 = std::f64::consts::FRAC_PI_4;
 
 /// (sin x, cos x): the polynomial path for |x| ≤ [`FAST_RANGE`], `f64::sin_cos` otherwise.
 #[inline(always)]
@@ -72,11 +84,17 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
 pub fn sin_cos_lanes<const N: usize>(x: &[f64; N]) -> ([f64; N], [f64; N]) {
     let mut s = [0.0; N];
     let mut c = [0.0; N];
-    let mut all_in_range = true;
+    // (A NaN fails both comparisons: it takes the `f64::sin_cos` fallback.)
+    let (mut all_in_kernel_range, mut all_in_range) = (true, true);
     for i in 0..N {
+        all_in_kernel_range &= x[i].abs() <= KERNEL_RANGE;
         all_in_range &= x[i].abs() <= FAST_RANGE;
     }
-    if all_in_range {
+    if all_in_kernel_range {
+        for i in 0..N {
+            (s[i], c[i]) = sin_cos_kernel(x[i]);
+        }
+    } else if all_in_range {
         for i in 0..N {
             (s[i], c[i]) = sin_cos_reduced(x[i]);
         }
@@ -153,5 +171,30 @@ mod tests {
         for i in 0..8 {
             assert_eq!((s[i], c[i]), sin_cos(x[i]));
         }
+    }
+
+    /// Within ±π/4 the lanes take the kernel alone; it must give the reduced path's bits,
+    /// up to and across the range's ends (where the reduction starts to pick n = ±1).
+    #[test]
+    fn kernel_only_lanes_equal_the_reduced_path() {
+        let edge = KERNEL_RANGE;
+        let mut xs = vec![0.0, -0.0, 1e-300, -1e-300, edge, -edge];
+        let (mut up, mut down) = (edge, edge);
+        for _ in 0..64 {
+            up = f64::from_bits(up.to_bits() + 1);
+            down = f64::from_bits(down.to_bits() - 1);
+            xs.extend([up, -up, down, -down]);
+        }
+        xs.extend((0..4000).map(|i| -edge + 2.0 * edge * f64::from(i) / 3999.0));
+        for x in xs {
+            let (s, c) = sin_cos_lanes(&[x; 8]);
+            let expected = sin_cos(x);
+            assert_eq!(
+                (s[0].to_bits(), c[0].to_bits()),
+                (expected.0.to_bits(), expected.1.to_bits()),
+                "x = {x:e}"
+            );
+        }
+        assert!(sin_cos_lanes(&[f64::NAN; 8]).0[0].is_nan());
     }
 }
