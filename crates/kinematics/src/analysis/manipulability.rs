@@ -40,13 +40,20 @@ pub fn yoshikawa(jacobian: &[Twist]) -> f64 {
     if jacobian.len() < 6 {
         return 0.0;
     }
+    // J̃J̃ᵀ is symmetric: accumulate the upper triangle and mirror it (v_r v_k = v_k v_r
+    // exactly, so the matrix is the same to the bit).
     let mut m = Mat6::ZERO;
     for c in jacobian {
         let v = c.to_vec6();
         for r in 0..6 {
-            for k in 0..6 {
+            for k in r..6 {
                 m.0[r][k] += v[r] * v[k];
             }
+        }
+    }
+    for r in 0..6 {
+        for k in 0..r {
+            m.0[r][k] = m.0[k][r];
         }
     }
     m.determinant().max(0.0).sqrt()
