@@ -128,6 +128,14 @@ pub const EXPERIMENTS: &[(&str, &str)] = &[
 /// (robot and scenario files), hashed. Code changes are not part of it: results are
 /// regenerated from code, never edited, so a rebuild may overwrite them.
 pub fn config_fingerprint(budget: Budget) -> String {
+    fingerprint_with_scenarios(
+        &crate::output::workspace_root().join("fixtures/scenarios"),
+        budget,
+    )
+}
+
+/// [`config_fingerprint`] with the scenario files read from `scenarios`.
+fn fingerprint_with_scenarios(scenarios: &std::path::Path, budget: Budget) -> String {
     // A quick run's results are not a full run's: they never share a folder silently.
     let mut text = match budget {
         Budget::Full => String::new(),
@@ -139,7 +147,6 @@ pub fn config_fingerprint(budget: Budget) -> String {
         text.push_str(body);
     }
     // The scenario files the planning experiments read from the fixtures folder.
-    let scenarios = crate::output::workspace_root().join("fixtures/scenarios");
     let mut files: Vec<std::path::PathBuf> = ["", "local-minima"]
         .iter()
         .filter_map(|d| std::fs::read_dir(scenarios.join(d)).ok())
@@ -150,7 +157,10 @@ pub fn config_fingerprint(budget: Budget) -> String {
         .collect();
     files.sort();
     for f in files {
-        text.push_str(&f.display().to_string());
+        // The path inside the fixtures folder, not the absolute one: the same files in another
+        // checkout are the same configuration.
+        let name = f.strip_prefix(scenarios).unwrap_or(&f);
+        text.push_str(&name.display().to_string());
         text.push_str(&std::fs::read_to_string(&f).unwrap_or_default());
     }
     format!("{:016x}", modex_design_opt::sweep::fnv1a64(text.as_bytes()))
@@ -264,4 +274,27 @@ pub fn run(names: &[String], out: &Path, budget: Budget) -> Result<(), String> {
         out.join("index.html").display()
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The same scenario files in two checkouts give one fingerprint; an edited file another.
+    #[test]
+    fn the_fingerprint_depends_on_the_files_not_on_where_they_are() {
+        let root = std::env::temp_dir().join(format!("modex-fingerprint-{}", std::process::id()));
+        let (a, b) = (root.join("a/scenarios"), root.join("elsewhere/b/scenarios"));
+        for dir in [&a, &b] {
+            std::fs::create_dir_all(dir.join("local-minima")).unwrap();
+            std::fs::write(dir.join("case.toml"), "name = \"x\"\n").unwrap();
+            std::fs::write(dir.join("local-minima/trap.toml"), "name = \"y\"\n").unwrap();
+        }
+        let fa = fingerprint_with_scenarios(&a, Budget::Full);
+        assert_eq!(fa, fingerprint_with_scenarios(&b, Budget::Full));
+        assert_ne!(fa, fingerprint_with_scenarios(&a, Budget::Quick));
+        std::fs::write(b.join("local-minima/trap.toml"), "name = \"z\"\n").unwrap();
+        assert_ne!(fa, fingerprint_with_scenarios(&b, Budget::Full));
+        std::fs::remove_dir_all(&root).unwrap();
+    }
 }
