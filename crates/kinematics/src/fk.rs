@@ -83,80 +83,6 @@ pub fn tool_pose(model: &Model, q: &[f64]) -> Result<Se3, KinematicsError> {
     Ok(chain(model, q, |_, _| {}))
 }
 
-/// Rows of configurations evaluated together by [`tool_positions`] (one SIMD-friendly batch).
-const LANES: usize = 8;
-
-/// (a, b) ← (c a − s b, s a + c b) lane by lane: the rotation by q in the (a, b) plane.
-#[inline(always)]
-fn rotate_lanes<const A: usize, const B: usize>(v: &mut [[f64; LANES]; 3], q: &[f64; LANES]) {
-    let (s, c) = sin_cos_lanes(q);
-    for l in 0..LANES {
-        let (va, vb) = (v[A][l], v[B][l]);
-        v[A][l] = c[l] * va - s[l] * vb;
-        v[B][l] = s[l] * va + c[l] * vb;
-    }
-}
-
-/// v ← R v + p lane by lane (v + p when `rotate` is false: a translation-only placement).
-#[inline(always)]
-fn place_lanes(v: &mut [[f64; LANES]; 3], g: &Se3, rotate: bool) {
-    let (r, p) = (g.rotation, g.translation);
-    for l in 0..LANES {
-        let (x, y, z) = (v[0][l], v[1][l], v[2][l]);
-        if rotate {
-            v[0][l] = r.x_axis.x * x + r.y_axis.x * y + r.z_axis.x * z + p.x;
-            v[1][l] = r.x_axis.y * x + r.y_axis.y * y + r.z_axis.y * z + p.y;
-            v[2][l] = r.x_axis.z * x + r.y_axis.z * y + r.z_axis.z * z + p.z;
-        } else {
-            v[0][l] = x + p.x;
-            v[1][l] = y + p.y;
-            v[2][l] = z + p.z;
-        }
-    }
-}
-
-/// Tool positions of `LANES` configurations at once, by the backward recursion
-/// v ← M_i e^{[S_i] q_i} v from the tool point to the base: only the point is carried, never a
-/// rotation matrix, so a revolute joint costs a plane rotation of one vector (4 products) where
-/// the forward chain rotates two matrix columns (12). Structure-of-arrays lanes so the compiler
-/// vectorises across configurations.
-#[inline(always)]
-fn tool_positions_lanes(model: &Model, rows: &[f64], n: usize, out: &mut [DVec3]) {
-    type L = [f64; LANES];
-    let t = model.last_from_tool.translation;
-    let mut v: [L; 3] = [[t.x; LANES], [t.y; LANES], [t.z; LANES]];
-    let rotated_placements = !model.translation_placements;
-    for (ji, j) in model.joints.iter().enumerate().rev() {
-        // A plain loop, not `array::from_fn`: that one is not always inlined, and out of line
-        // it runs at the baseline width.
-        let mut q: L = [0.0; LANES];
-        for (l, ql) in q.iter_mut().enumerate() {
-            *ql = rows[l * n + ji];
-        }
-        match j.motion {
-            JointMotion::RevoluteX => rotate_lanes::<1, 2>(&mut v, &q),
-            // R_y rotates the (z, x) plane.
-            JointMotion::RevoluteY => rotate_lanes::<2, 0>(&mut v, &q),
-            JointMotion::RevoluteZ => rotate_lanes::<0, 1>(&mut v, &q),
-            JointMotion::PrismaticX | JointMotion::PrismaticY | JointMotion::PrismaticZ => {
-                let a = match j.motion {
-                    JointMotion::PrismaticX => 0,
-                    JointMotion::PrismaticY => 1,
-                    _ => 2,
-                };
-                for l in 0..LANES {
-                    v[a][l] += q[l];
-                }
-            }
-        }
-        place_lanes(&mut v, &j.parent_from_joint, rotated_placements);
-    }
-    place_lanes(&mut v, &model.world_from_base, true);
-    for (l, o) in out.iter_mut().enumerate() {
-        *o = DVec3::new(v[0][l], v[1][l], v[2][l]);
-    }
-}
-
 /// Tool-tip positions of many configurations, in parallel: `qs` holds one configuration per
 /// row (row-major, `out.len()` rows of n values). Each row goes through the same backward
 /// recursion (a short last batch is padded), so a row's result depends on that row alone, not
@@ -197,32 +123,134 @@ pub fn tool_positions(model: &Model, qs: &[f64], out: &mut [DVec3]) -> Result<()
     const ROWS: usize = 4096;
     out.par_chunks_mut(ROWS)
         .zip(qs.par_chunks(ROWS * n))
-        .for_each(|(o, q)| positions_chunk(model, q, n, o));
+        .for_each(|(o, q)| {
+            // The kernel reads each joint's values a lane tile at a time: rearrange the rows
+            // once. (One buffer per 4096 rows.)
+            let mut tiled = vec![0.0; o.len().next_multiple_of(LANES) * n];
+            tile_rows(q, n, &mut tiled);
+            tool_positions_tiled(model, &tiled, o);
+        });
     Ok(())
 }
 
-crate::simd::widest_fn! {
-/// Tool positions of the rows of `q` (n values each) into `o`, `LANES` rows at a time; a
-/// short last batch is padded with copies of its last row, and the padding discarded.
-fn positions_chunk / positions_chunk_baseline(model: &Model, q: &[f64], n: usize, o: &mut [DVec3]) {
-    let mut o_lanes = o.chunks_exact_mut(LANES);
-    let mut q_lanes = q.chunks_exact(LANES * n);
-    for (ol, ql) in (&mut o_lanes).zip(&mut q_lanes) {
-        tool_positions_lanes(model, ql, n, ol);
-    }
-    let (o_rest, q_rest) = (o_lanes.into_remainder(), q_lanes.remainder());
-    if !o_rest.is_empty() {
-        // (One small buffer per call at most: only the last chunk has a remainder.)
-        let mut buf = vec![0.0; LANES * n];
-        for (l, row) in buf.chunks_exact_mut(n).enumerate() {
-            let src = l.min(o_rest.len() - 1);
-            row.copy_from_slice(&q_rest[src * n..(src + 1) * n]);
+/// Rows whose sines and cosines are evaluated together (one AVX-512 vector of f64), and the
+/// tile of the layout [`tool_positions_tiled`] reads.
+pub(crate) const LANES: usize = 8;
+
+/// Rearranges row-major configurations (n values per row) into the lane-tiled layout of
+/// [`tool_positions_tiled`], padding a short last tile with copies of the last row.
+pub(crate) fn tile_rows(rows: &[f64], n: usize, tiled: &mut [f64]) {
+    let count = rows.len() / n;
+    for (t, tile) in tiled.chunks_exact_mut(LANES * n).enumerate() {
+        for l in 0..LANES {
+            let r = (t * LANES + l).min(count - 1);
+            for (j, &q) in rows[r * n..(r + 1) * n].iter().enumerate() {
+                tile[j * LANES + l] = q;
+            }
         }
-        let mut lanes = [DVec3::ZERO; LANES];
-        tool_positions_lanes(model, &buf, n, &mut lanes);
-        o_rest.copy_from_slice(&lanes[..o_rest.len()]);
     }
 }
+
+/// Lane tiles per pass of the tiled kernel: its three coordinate arrays (12 KB) stay in L1.
+const PASS_TILES: usize = 64;
+
+crate::simd::widest_fn! {
+/// Tool positions of `out.len()` configurations in the lane-tiled layout:
+/// `tiled[(t * n + j) * LANES + l]` is joint j of row t·LANES + l, for ⌈rows / LANES⌉ whole
+/// tiles (a short last tile padded with finite values, e.g. copies of its last row; the values
+/// must be finite). By the backward recursion v ← M_i e^{[S_i] q_i} v from the tool point to
+/// the base.
+///
+/// Only the point is carried, never a rotation matrix, so a revolute joint costs a plane
+/// rotation of one vector (4 products) where the forward chain rotates two matrix columns
+/// (12). The recursion runs one joint at a time over a pass of tiles, each coordinate an
+/// array of lane vectors: every loop is a plain vector loop, with no dispatch on the joint
+/// type inside it, and each joint's values are read a cache line at a time. A row's result
+/// depends on that row alone.
+pub(crate) fn tool_positions_tiled / tool_positions_tiled_baseline(model: &Model, tiled: &[f64], out: &mut [DVec3]) {
+    let n = model.nq();
+    let (lanes, _) = tiled.as_chunks::<LANES>();
+    let tiles = out.len().div_ceil(LANES);
+    let t = model.last_from_tool.translation;
+    let rotated_placements = !model.translation_placements;
+    let mut x = [[0.0; LANES]; PASS_TILES];
+    let mut y = [[0.0; LANES]; PASS_TILES];
+    let mut z = [[0.0; LANES]; PASS_TILES];
+    for first in (0..tiles).step_by(PASS_TILES) {
+        let count = (tiles - first).min(PASS_TILES);
+        let (x, y, z) = (&mut x[..count], &mut y[..count], &mut z[..count]);
+        x.fill([t.x; LANES]);
+        y.fill([t.y; LANES]);
+        z.fill([t.z; LANES]);
+        for (ji, j) in model.joints.iter().enumerate().rev() {
+            let q = |k: usize| &lanes[(first + k) * n + ji];
+            match j.motion {
+                JointMotion::RevoluteX => rotate_pass(y, z, q),
+                // R_y rotates the (z, x) plane.
+                JointMotion::RevoluteY => rotate_pass(z, x, q),
+                JointMotion::RevoluteZ => rotate_pass(x, y, q),
+                JointMotion::PrismaticX => shift_pass(x, q),
+                JointMotion::PrismaticY => shift_pass(y, q),
+                JointMotion::PrismaticZ => shift_pass(z, q),
+            }
+            place_pass(x, y, z, &j.parent_from_joint, rotated_placements);
+        }
+        place_pass(x, y, z, &model.world_from_base, true);
+        let end = ((first + count) * LANES).min(out.len());
+        let rows = &mut out[first * LANES..end];
+        for (r, o) in rows.iter_mut().enumerate() {
+            let (k, l) = (r / LANES, r % LANES);
+            *o = DVec3::new(x[k][l], y[k][l], z[k][l]);
+        }
+    }
+}
+}
+
+/// One coordinate of `LANES` rows.
+type Lanes = [f64; LANES];
+
+/// (a, b) ← (c a − s b, s a + c b) lane by lane: the rotation by q in the (a, b) plane.
+#[inline(always)]
+fn rotate_pass<'q>(a: &mut [Lanes], b: &mut [Lanes], q: impl Fn(usize) -> &'q Lanes) {
+    for (k, (a, b)) in a.iter_mut().zip(b).enumerate() {
+        let (s, c) = sin_cos_lanes(q(k));
+        for l in 0..LANES {
+            let (va, vb) = (a[l], b[l]);
+            a[l] = c[l] * va - s[l] * vb;
+            b[l] = s[l] * va + c[l] * vb;
+        }
+    }
+}
+
+/// a ← a + q lane by lane: a prismatic joint along one axis.
+#[inline(always)]
+fn shift_pass<'q>(a: &mut [Lanes], q: impl Fn(usize) -> &'q Lanes) {
+    for (k, a) in a.iter_mut().enumerate() {
+        let q = q(k);
+        for l in 0..LANES {
+            a[l] += q[l];
+        }
+    }
+}
+
+/// v ← R v + p lane by lane (v + p when `rotate` is false: a translation-only placement).
+#[inline(always)]
+fn place_pass(x: &mut [Lanes], y: &mut [Lanes], z: &mut [Lanes], g: &Se3, rotate: bool) {
+    let (r, p) = (g.rotation, g.translation);
+    for ((x, y), z) in x.iter_mut().zip(y.iter_mut()).zip(z.iter_mut()) {
+        for l in 0..LANES {
+            if rotate {
+                let (vx, vy, vz) = (x[l], y[l], z[l]);
+                x[l] = r.x_axis.x * vx + r.y_axis.x * vy + r.z_axis.x * vz + p.x;
+                y[l] = r.x_axis.y * vx + r.y_axis.y * vy + r.z_axis.y * vz + p.y;
+                z[l] = r.x_axis.z * vx + r.y_axis.z * vy + r.z_axis.z * vz + p.z;
+            } else {
+                x[l] += p.x;
+                y[l] += p.y;
+                z[l] += p.z;
+            }
+        }
+    }
 }
 
 /// Pose of a point of body `body` given in that body's frame, from the frames of the last
@@ -258,10 +286,12 @@ mod tests {
         let q: Vec<f64> = (0..rows * n)
             .map(|i| ((i * 7919) % 6283) as f64 / 1000.0 - 3.1)
             .collect();
+        let mut tiled = vec![0.0; rows.next_multiple_of(LANES) * n];
+        tile_rows(&q, n, &mut tiled);
         let mut base = vec![DVec3::ZERO; rows];
-        positions_chunk_baseline(&model, &q, n, &mut base);
+        tool_positions_tiled_baseline(&model, &tiled, &mut base);
         let mut wide = vec![DVec3::ZERO; rows];
-        positions_chunk(&model, &q, n, &mut wide);
+        tool_positions_tiled(&model, &tiled, &mut wide);
         assert_eq!(base, wide);
     }
 }

@@ -6,14 +6,14 @@
 //! floating-point operations, so enabling a feature set that includes FMA does not fuse a
 //! product and a sum. The tests check the wide builds against the baseline one.
 
-/// `widest_fn!(fn name / name_baseline(args) { body })` defines `name`, which runs `body`
+/// `widest_fn!(vis fn name / name_baseline(args) { body })` defines `name`, which runs `body`
 /// compiled for the widest vector unit of this CPU, and `name_baseline`, the same body for the
 /// baseline target (the reference the tests compare against). The body should be
 /// `#[inline(always)]` code: a call that is not inlined stays baseline.
 macro_rules! widest_fn {
-    ($(#[$meta:meta])* fn $name:ident / $baseline:ident ($($arg:ident : $ty:ty),* $(,)?) $body:block) => {
+    ($(#[$meta:meta])* $vis:vis fn $name:ident / $baseline:ident ($($arg:ident : $ty:ty),* $(,)?) $body:block) => {
         $(#[$meta])*
-        fn $name($($arg: $ty),*) {
+        $vis fn $name($($arg: $ty),*) {
             #[cfg(target_arch = "x86_64")]
             {
                 #[target_feature(enable = "avx512f,avx512dq")]

@@ -6,12 +6,12 @@
 //! `ChaCha8Rng::seed_from_u64(seed)` with `set_stream(c)`, one 32-bit word per joint in sample
 //! order then joint order, each mapped to the unit fraction u = w·2⁻³² ∈ [0, 1) (a resolution of
 //! 1.5·10⁻⁹ rad on a full turn: plenty, at half the generator cost of 53-bit draws), and
-//! evaluated by the batch FK [`tool_positions`]. The positions depend on `(seed, samples)`
+//! evaluated by the backward recursion of the batch FK [`tool_positions`]. The positions depend on `(seed, samples)`
 //! only, never on the thread count or the CPU's vector width, and a longer run extends a
 //! shorter one: the first N of 2N samples are the N samples.
 
 use crate::error::KinematicsError;
-use crate::fk::tool_positions;
+use crate::fk::{LANES, tool_positions, tool_positions_tiled};
 use crate::model::Model;
 use glam::DVec3;
 use rand::{RngExt, SeedableRng};
@@ -23,12 +23,12 @@ use std::sync::atomic::{AtomicU64, Ordering};
 /// Samples per random stream: chunk `c` of a run draws from stream `c` (the determinism unit).
 pub const CHUNK: usize = 65_536;
 
-/// Rows generated and evaluated together inside a chunk, so the joint vectors stay in cache
+/// Rows generated and evaluated together inside a chunk, so the joint values stay in cache
 /// and no buffer of all configurations is ever built (10⁷ × 7 joints would be 560 MB).
-const BLOCK: usize = 4096;
+const SAMPLE_BLOCK: usize = 1024;
 
-/// Rows of the repeated joint-range pattern used to map unit draws onto the limits.
-const PATTERN_ROWS: usize = 8;
+/// Points per parallel work item of the voxel counting.
+const BLOCK: usize = 4096;
 
 /// Largest dense bitmap (bits) before counting falls back to sorting keys: 32 MB.
 const DENSE_LIMIT: u64 = 1 << 28;
@@ -57,39 +57,65 @@ pub fn sample_tool_positions(
             }
         })
         .collect();
-    // The maps repeated over PATTERN_ROWS rows: one flat loop over equal-length slices
-    // vectorises, where a per-row loop of n joints does not.
-    // max(1): a joint-less model still needs a non-zero chunk length below.
-    let period = PATTERN_ROWS * n.max(1);
-    let offsets: Vec<f64> = maps.iter().map(|m| m.0).cycle().take(period).collect();
-    let spans: Vec<f64> = maps.iter().map(|m| m.1).cycle().take(period).collect();
+    // |q| ≤ |offset| + |span| then, so every sampled configuration is finite and the batch
+    // kernel needs no per-value check.
+    for (index, &(offset, span)) in maps.iter().enumerate() {
+        let bound = offset.abs() + span.abs();
+        if !bound.is_finite() {
+            return Err(KinematicsError::NotFinite {
+                what: "joint range (|lower| + |upper - lower|)",
+                index,
+                value: bound,
+            });
+        }
+    }
     let mut out = vec![DVec3::ZERO; samples];
+    if n == 0 {
+        tool_positions(model, &[], &mut out)?;
+        return Ok(out);
+    }
     out.par_chunks_mut(CHUNK)
         .enumerate()
-        .try_for_each(|(c, chunk)| {
+        .for_each(|(c, chunk)| {
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
             rng.set_stream(c as u64);
-            let mut words = vec![0u32; BLOCK * n];
-            let mut qs = vec![0.0; BLOCK * n];
-            for block in chunk.chunks_mut(BLOCK) {
-                let (words, qs) = (&mut words[..block.len() * n], &mut qs[..block.len() * n]);
+            let mut words = vec![0u32; SAMPLE_BLOCK * n];
+            let mut tiled = vec![0.0; SAMPLE_BLOCK * n];
+            for block in chunk.chunks_mut(SAMPLE_BLOCK) {
+                let rows = block.len();
+                let words = &mut words[..rows * n];
+                let tiled = &mut tiled[..rows.next_multiple_of(LANES) * n];
                 // A bulk fill yields the same words as successive `next_u32` calls, faster.
                 rng.fill(words);
-                map_units(words, &offsets, &spans, period, qs);
-                tool_positions(model, qs, block)?;
+                map_units(words, &maps, tiled);
+                tool_positions_tiled(model, tiled, block);
             }
-            Ok::<(), KinematicsError>(())
-        })?;
+        });
     Ok(out)
 }
 
 crate::simd::widest_fn! {
-/// q = offset + span·u(w) for every sample word, with the joint maps repeated over `period`
-/// values (whole rows) so that one flat loop over equal-length slices vectorises.
-fn map_units / map_units_baseline(words: &[u32], offsets: &[f64], spans: &[f64], period: usize, qs: &mut [f64]) {
-    for (qs, words) in qs.chunks_mut(period).zip(words.chunks(period)) {
-        for (((q, &w), &offset), &span) in qs.iter_mut().zip(words).zip(offsets).zip(spans) {
-            *q = offset + span * unit_fraction(w);
+/// q = offset + span·u(w) for every sample word, from row-major words (joint j of row r is
+/// `words[r * n + j]`) to the lane-tiled layout the batch FK kernel reads
+/// (`tool_positions_tiled`; a short last tile padded with copies of its last row): per tile
+/// and joint, the eight words are gathered from the tile's adjacent rows (a few cache lines)
+/// and mapped as one vector.
+fn map_units / map_units_baseline(words: &[u32], maps: &[(f64, f64)], tiled: &mut [f64]) {
+    let n = maps.len();
+    for (words, out) in words.chunks(LANES * n).zip(tiled.chunks_exact_mut(LANES * n)) {
+        let last = words.len() / n - 1;
+        let mut rows: [&[u32]; LANES] = [&[]; LANES];
+        for (l, row) in rows.iter_mut().enumerate() {
+            *row = &words[l.min(last) * n..(l.min(last) + 1) * n];
+        }
+        for (j, (out, &(offset, span))) in out.chunks_exact_mut(LANES).zip(maps).enumerate() {
+            let mut w = [0u32; LANES];
+            for l in 0..LANES {
+                w[l] = rows[l][j];
+            }
+            for l in 0..LANES {
+                out[l] = offset + span * unit_fraction(w[l]);
+            }
         }
     }
 }
@@ -127,10 +153,11 @@ pub fn voxel_volume(points: &[DVec3], voxel: f64) -> Result<f64, KinematicsError
         return Ok(0.0);
     };
     let occupied = match bx.cells() {
-        // The sorted path of `count_occupied` with the cell index computed eight points at a
-        // time (the same value as `bx.linear(key(p))`), which vectorises where the generic
-        // per-point key does not.
-        Some(cells) if !bx.prefers_bitmap(points.len()) => {
+        // `count_occupied`'s two counts with the cell index computed eight points at a time
+        // (the same value as `bx.linear(key(p))`), which vectorises where the generic per-point
+        // key does not. With the indices at hand, the bitmap is set without atomics, so it
+        // pays off up to a map as large as the index list itself (64 bits per point).
+        Some(cells) => {
             let mut indices = vec![0u64; points.len()];
             indices
                 .par_chunks_mut(BLOCK)
@@ -138,9 +165,13 @@ pub fn voxel_volume(points: &[DVec3], voxel: f64) -> Result<f64, KinematicsError
                 .for_each(|(out, pts)| {
                     voxel_indices(&bx, voxel, pts, out);
                 });
-            distinct_count(indices, cells)
+            if cells <= DENSE_LIMIT && cells <= 64 * points.len() as u64 {
+                bitmap_count(&indices, cells)
+            } else {
+                distinct_count(indices, cells)
+            }
         }
-        _ => count_occupied(points, &bx, key),
+        None => count_occupied(points, &bx, key),
     };
     Ok(occupied as f64 * voxel.powi(3))
 }
@@ -168,6 +199,35 @@ fn voxel_indices / voxel_indices_baseline(bx: &IndexBox<3>, voxel: f64, points: 
         [&lane(|v| v.x), &lane(|v| v.y), &lane(|v| v.z)],
         o,
     );
+}
+}
+
+crate::simd::widest_fn! {
+/// The componentwise (min, max) of `points` (finite) and `bounds`, into `bounds`, with eight
+/// points per lane vector.
+fn bounds / bounds_baseline(points: &[DVec3], bounds: &mut (DVec3, DVec3)) {
+    const L: usize = 8;
+    let (mut lo, mut hi) = ([[f64::INFINITY; L]; 3], [[f64::NEG_INFINITY; L]; 3]);
+    let mut chunks = points.chunks_exact(L);
+    for p in &mut chunks {
+        for l in 0..L {
+            let v = [p[l].x, p[l].y, p[l].z];
+            for a in 0..3 {
+                // Compare-and-select, which is one min/max instruction (the points are finite).
+                lo[a][l] = if v[a] < lo[a][l] { v[a] } else { lo[a][l] };
+                hi[a][l] = if v[a] > hi[a][l] { v[a] } else { hi[a][l] };
+            }
+        }
+    }
+    let (mut min, mut max) = *bounds;
+    for p in chunks.remainder() {
+        (min, max) = (min.min(*p), max.max(*p));
+    }
+    for l in 0..L {
+        min = min.min(DVec3::new(lo[0][l], lo[1][l], lo[2][l]));
+        max = max.max(DVec3::new(hi[0][l], hi[1][l], hi[2][l]));
+    }
+    *bounds = (min, max);
 }
 }
 
@@ -450,12 +510,12 @@ impl<const D: usize> IndexBox<D> {
             return None;
         }
         let (lo, hi) = points
-            .par_iter()
-            .with_min_len(BLOCK)
-            .fold(
-                || (DVec3::INFINITY, DVec3::NEG_INFINITY),
-                |(lo, hi), p| (lo.min(*p), hi.max(*p)),
-            )
+            .par_chunks(BLOCK)
+            .map(|chunk| {
+                let mut b = (DVec3::INFINITY, DVec3::NEG_INFINITY);
+                bounds(chunk, &mut b);
+                b
+            })
             .reduce_with(|(a0, a1), (b0, b1)| (a0.min(b0), a1.max(b1)))?;
         let min = axes.map(|a| floor_i64(lo[a] / cell));
         let max = axes.map(|a| floor_i64(hi[a] / cell));
@@ -539,6 +599,15 @@ where
     }
 }
 
+/// Number of distinct values among `indices`, all below `bound`, by a bitmap of `bound` bits.
+fn bitmap_count(indices: &[u64], bound: u64) -> usize {
+    let mut words = vec![0u64; bound.div_ceil(64) as usize];
+    for &i in indices {
+        words[(i / 64) as usize] |= 1 << (i % 64);
+    }
+    words.iter().map(|w| w.count_ones() as usize).sum()
+}
+
 /// Number of distinct values among `indices`, all below `bound`: an LSD radix sort over the
 /// ⌈log₂ bound⌉ bits (two or three passes for a workspace box, where a comparison sort needs
 /// log₂ n), then a count of the runs.
@@ -607,6 +676,57 @@ mod tests {
 
     /// The widest build of the voxel indexing this CPU runs gives the baseline build's
     /// indices, and both equal the generic key path's.
+    /// The wide word mapping and bounds pass give the baseline builds' bits, and the mapping
+    /// puts joint j of row r (a short last tile padded with its last row) where the FK kernel
+    /// reads it.
+    #[test]
+    fn wide_mapping_and_bounds_equal_the_baseline() {
+        let maps = [
+            (-0.5, 1.0),
+            (-std::f64::consts::PI, 2.0 * std::f64::consts::PI),
+            (0.0, 0.03),
+        ];
+        let n = maps.len();
+        let rows: usize = 13;
+        let words: Vec<u32> = (0..(rows * n) as u32)
+            .map(|i| i.wrapping_mul(2_654_435_761))
+            .collect();
+        let len = rows.next_multiple_of(LANES) * n;
+        let (mut base, mut wide) = (vec![0.0; len], vec![0.0; len]);
+        map_units_baseline(&words, &maps, &mut base);
+        map_units(&words, &maps, &mut wide);
+        assert_eq!(base, wide);
+        for t in 0..len / (LANES * n) {
+            for j in 0..n {
+                for l in 0..LANES {
+                    let r = (t * LANES + l).min(rows - 1);
+                    let (offset, span) = maps[j];
+                    let expected = offset + span * unit_fraction(words[r * n + j]);
+                    assert_eq!(
+                        wide[(t * n + j) * LANES + l],
+                        expected,
+                        "row {r}, joint {j}"
+                    );
+                }
+            }
+        }
+        let points: Vec<DVec3> = (0..1003)
+            .map(|i| {
+                let t = f64::from(i);
+                DVec3::new((t * 0.731).sin(), (t * 1.37).cos() * 0.4, t * 1e-3 - 0.2)
+            })
+            .collect();
+        let start = (DVec3::INFINITY, DVec3::NEG_INFINITY);
+        let (mut b, mut w) = (start, start);
+        bounds_baseline(&points, &mut b);
+        bounds(&points, &mut w);
+        assert_eq!(b, w);
+        let folded = points
+            .iter()
+            .fold(start, |(lo, hi), p| (lo.min(*p), hi.max(*p)));
+        assert_eq!(b, folded);
+    }
+
     #[test]
     fn wide_voxel_indices_equal_the_baseline_and_the_generic_key() {
         let points: Vec<DVec3> = (0..1003)
