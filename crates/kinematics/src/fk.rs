@@ -237,17 +237,24 @@ fn shift_pass<'q>(a: &mut [Lanes], q: impl Fn(usize) -> &'q Lanes) {
 #[inline(always)]
 fn place_pass(x: &mut [Lanes], y: &mut [Lanes], z: &mut [Lanes], g: &Se3, rotate: bool) {
     let (r, p) = (g.rotation, g.translation);
-    for ((x, y), z) in x.iter_mut().zip(y.iter_mut()).zip(z.iter_mut()) {
-        for l in 0..LANES {
-            if rotate {
-                let (vx, vy, vz) = (x[l], y[l], z[l]);
-                x[l] = r.x_axis.x * vx + r.y_axis.x * vy + r.z_axis.x * vz + p.x;
-                y[l] = r.x_axis.y * vx + r.y_axis.y * vy + r.z_axis.y * vz + p.y;
-                z[l] = r.x_axis.z * vx + r.y_axis.z * vy + r.z_axis.z * vz + p.z;
-            } else {
-                x[l] += p.x;
-                y[l] += p.y;
-                z[l] += p.z;
+    // Flat loops over the coordinates: nested per-tile loops were vectorised across tiles,
+    // with gathers and scatters.
+    let (x, y, z) = (
+        x.as_flattened_mut(),
+        y.as_flattened_mut(),
+        z.as_flattened_mut(),
+    );
+    if rotate {
+        for ((x, y), z) in x.iter_mut().zip(y.iter_mut()).zip(z.iter_mut()) {
+            let (vx, vy, vz) = (*x, *y, *z);
+            *x = r.x_axis.x * vx + r.y_axis.x * vy + r.z_axis.x * vz + p.x;
+            *y = r.x_axis.y * vx + r.y_axis.y * vy + r.z_axis.y * vz + p.y;
+            *z = r.x_axis.z * vx + r.y_axis.z * vy + r.z_axis.z * vz + p.z;
+        }
+    } else {
+        for (c, offset) in [(x, p.x), (y, p.y), (z, p.z)] {
+            for v in c.iter_mut() {
+                *v += offset;
             }
         }
     }

@@ -234,16 +234,41 @@ fn bounds / bounds_baseline(points: &[DVec3], bounds: &mut (DVec3, DVec3)) {
 /// The cell indices of up to eight points given by coordinate lanes (the first `out.len()`).
 #[inline(always)]
 fn voxel_index_lanes(bx: &IndexBox<3>, voxel: f64, p: [&[f64; 8]; 3], out: &mut [u64]) {
-    let axis = |a: usize| -> [u64; 8] {
-        let mut i = [0u64; 8];
-        for l in 0..8 {
-            i[l] = (floor_i64(p[a][l] / voxel) as u64).wrapping_sub(bx.min[a] as u64);
+    let mut cell = [[0u64; 8]; 3];
+    if bx.within_float_range() {
+        // ⌊x⌋ − min in f64 arithmetic, exact below 2⁵⁰, then to u64 by the bits of 2⁵² + v:
+        // the same indices as the integer path, but every step vectorises (a saturating
+        // `as i64` does not).
+        const ROUNDER: f64 = 6_755_399_441_055_744.0; // 1.5·2⁵²: x + R − R rounds to nearest
+        const TWO_52: f64 = 4_503_599_627_370_496.0;
+        for a in 0..3 {
+            let min = bx.min[a] as f64;
+            for l in 0..8 {
+                let x = p[a][l] / voxel;
+                let nearest = (x + ROUNDER) - ROUNDER;
+                let floor = if nearest > x { nearest - 1.0 } else { nearest };
+                // (Wrapping: the padding lanes of a short last batch may lie outside the box;
+                // their indices are discarded.)
+                cell[a][l] = (floor - min + TWO_52)
+                    .to_bits()
+                    .wrapping_sub(TWO_52.to_bits());
+            }
         }
-        i
-    };
-    let (ix, iy, iz) = (axis(0), axis(1), axis(2));
+    } else {
+        for a in 0..3 {
+            for l in 0..8 {
+                cell[a][l] = (floor_i64(p[a][l] / voxel) as u64).wrapping_sub(bx.min[a] as u64);
+            }
+        }
+    }
+    let [ix, iy, iz] = cell;
     for l in 0..out.len() {
-        out[l] = (iz[l] * bx.span[1] + iy[l]) * bx.span[0] + ix[l];
+        // Below `cells` (a u64) for a point in the box; wrapping for the discarded padding.
+        out[l] = iz[l]
+            .wrapping_mul(bx.span[1])
+            .wrapping_add(iy[l])
+            .wrapping_mul(bx.span[0])
+            .wrapping_add(ix[l]);
     }
 }
 
@@ -543,6 +568,19 @@ impl<const D: usize> IndexBox<D> {
             .is_some_and(|c| c <= DENSE_LIMIT && c <= 8 * points as u64)
     }
 
+    /// Every index of the box, and one past it, lies within ±2⁵⁰, where f64 holds integers
+    /// exactly and x + 1.5·2⁵² − 1.5·2⁵² rounds x to the nearest one.
+    fn within_float_range(&self) -> bool {
+        const LIMIT: i128 = 1 << 50;
+        (0..D).all(|a| {
+            let (lo, hi) = (
+                self.min[a] as i128,
+                self.min[a] as i128 + self.span[a] as i128,
+            );
+            lo > -LIMIT && hi < LIMIT
+        })
+    }
+
     /// Number of cells, `None` if it overflows u64.
     fn cells(&self) -> Option<u64> {
         self.span
@@ -729,33 +767,39 @@ mod tests {
 
     #[test]
     fn wide_voxel_indices_equal_the_baseline_and_the_generic_key() {
-        let points: Vec<DVec3> = (0..1003)
-            .map(|i| {
-                let t = i as f64;
-                DVec3::new(
-                    (t * 0.731).sin(),
-                    (t * 1.37).cos() * 0.4,
-                    (t * 0.19).sin() - 0.2,
-                )
-            })
-            .collect();
-        let voxel = 0.005;
-        let bx = IndexBox::around_grid(&points, voxel, [0, 1, 2]).expect("points");
-        let key = |p: &DVec3| {
-            [
-                floor_i64(p.x / voxel),
-                floor_i64(p.y / voxel),
-                floor_i64(p.z / voxel),
-            ]
-        };
-        let generic = IndexBox::around(&points, key).expect("points");
-        assert_eq!((bx.min, bx.span), (generic.min, generic.span));
-        let mut base = vec![0u64; points.len()];
-        let mut wide = vec![0u64; points.len()];
-        voxel_indices_baseline(&bx, voxel, &points, &mut base);
-        voxel_indices(&bx, voxel, &points, &mut wide);
-        assert_eq!(base, wide);
-        let by_key: Vec<u64> = points.iter().map(|p| bx.linear(key(p))).collect();
-        assert_eq!(base, by_key);
+        // A compact cloud takes the f64 index arithmetic; one spanning 10¹³ m along x (over
+        // 2⁵⁰ cells of 5 mm; thin in y and z, so the box still has under 2⁶⁴ cells) the
+        // integer one.
+        for (x_scale, yz_scale) in [(1.0, 1.0), (1e13, 0.01)] {
+            let points: Vec<DVec3> = (0..1003)
+                .map(|i| {
+                    let t = i as f64;
+                    DVec3::new(
+                        x_scale * (t * 0.731).sin(),
+                        yz_scale * (t * 1.37).cos() * 0.4,
+                        yz_scale * ((t * 0.19).sin() - 0.2),
+                    )
+                })
+                .collect();
+            let voxel = 0.005;
+            let bx = IndexBox::around_grid(&points, voxel, [0, 1, 2]).expect("points");
+            assert_eq!(bx.within_float_range(), x_scale == 1.0);
+            let key = |p: &DVec3| {
+                [
+                    floor_i64(p.x / voxel),
+                    floor_i64(p.y / voxel),
+                    floor_i64(p.z / voxel),
+                ]
+            };
+            let generic = IndexBox::around(&points, key).expect("points");
+            assert_eq!((bx.min, bx.span), (generic.min, generic.span));
+            let mut base = vec![0u64; points.len()];
+            let mut wide = vec![0u64; points.len()];
+            voxel_indices_baseline(&bx, voxel, &points, &mut base);
+            voxel_indices(&bx, voxel, &points, &mut wide);
+            assert_eq!(base, wide);
+            let by_key: Vec<u64> = points.iter().map(|p| bx.linear(key(p))).collect();
+            assert_eq!(base, by_key);
+        }
     }
 }
