@@ -153,10 +153,10 @@ pub fn voxel_volume(points: &[DVec3], voxel: f64) -> Result<f64, KinematicsError
         return Ok(0.0);
     };
     let occupied = match bx.cells() {
-        // `count_occupied`'s two counts with the cell index computed eight points at a time
-        // (the same value as `bx.linear(key(p))`), which vectorises where the generic per-point
-        // key does not. With the indices at hand, the bitmap is set without atomics, so it
-        // pays off up to a map as large as the index list itself (64 bits per point).
+        // The linear cell index of every point, computed eight points at a time (the same
+        // value as `bx.linear(key(p))`), then counted by a bitmap over the box (set without
+        // atomics, it pays off up to a map as large as the index list: 64 bits per point) or
+        // by a radix sort on just the bits the box needs.
         Some(cells) => {
             let mut indices = vec![0u64; points.len()];
             indices
@@ -171,7 +171,8 @@ pub fn voxel_volume(points: &[DVec3], voxel: f64) -> Result<f64, KinematicsError
                 distinct_count(indices, cells)
             }
         }
-        None => count_occupied(points, &bx, key),
+        // A box of more than 2⁶⁴ cells: sort the keys themselves.
+        None => sorted_keys(points, key).len(),
     };
     Ok(occupied as f64 * voxel.powi(3))
 }
@@ -560,14 +561,6 @@ impl<const D: usize> IndexBox<D> {
         Self { min, span }
     }
 
-    /// A bitmap over the box is the cheaper count for `points` points: it pays for zeroing
-    /// every cell, so it wins while the cells are not many more than the points (8 bits of map
-    /// per point) and fit in [`DENSE_LIMIT`].
-    fn prefers_bitmap(&self, points: usize) -> bool {
-        self.cells()
-            .is_some_and(|c| c <= DENSE_LIMIT && c <= 8 * points as u64)
-    }
-
     /// Every index of the box, and one past it, lies within ±2⁵⁰, where f64 holds integers
     /// exactly and x + 1.5·2⁵² − 1.5·2⁵² rounds x to the nearest one.
     fn within_float_range(&self) -> bool {
@@ -613,27 +606,6 @@ impl<const D: usize> IndexBox<D> {
             }
         });
         words.into_iter().map(AtomicU64::into_inner).collect()
-    }
-}
-
-/// Number of distinct keys inside the box `bx` that holds them all: a bitmap over the box when
-/// it is small enough, otherwise a radix sort of the linear cell indices.
-fn count_occupied<const D: usize, F>(points: &[DVec3], bx: &IndexBox<D>, key: F) -> usize
-where
-    F: Fn(&DVec3) -> [i64; D] + Sync + Send,
-{
-    match bx.cells() {
-        Some(_) if bx.prefers_bitmap(points.len()) => bx
-            .dense_bits(points, &key)
-            .iter()
-            .map(|w| w.count_ones() as usize)
-            .sum(),
-        // The linear cell index as one u64, radix-sorted on just the bits the box needs.
-        Some(cells) => {
-            let indices: Vec<u64> = points.par_iter().map(|p| bx.linear(key(p))).collect();
-            distinct_count(indices, cells)
-        }
-        None => sorted_keys(points, key).len(),
     }
 }
 
