@@ -139,7 +139,7 @@ pub(crate) const LANES: usize = 8;
 
 /// Rearranges row-major configurations (n values per row) into the lane-tiled layout of
 /// [`tool_positions_tiled`], padding a short last tile with copies of the last row.
-pub(crate) fn tile_rows(rows: &[f64], n: usize, tiled: &mut [f64]) {
+fn tile_rows(rows: &[f64], n: usize, tiled: &mut [f64]) {
     let count = rows.len() / n;
     for (t, tile) in tiled.chunks_exact_mut(LANES * n).enumerate() {
         for l in 0..LANES {
