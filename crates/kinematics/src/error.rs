@@ -56,4 +56,10 @@ pub enum KinematicsError {
         /// What is wrong.
         problem: String,
     },
+    /// A timed tool reference is not finite or not a pose.
+    #[error("invalid tool reference: {problem}")]
+    InvalidReference {
+        /// What is wrong.
+        problem: String,
+    },
 }

@@ -13,6 +13,7 @@ pub mod scene;
 mod simd;
 #[cfg(feature = "proptest-support")]
 pub mod strategies;
+pub mod task_reference;
 pub mod validate;
 
 pub use error::KinematicsError;
@@ -20,8 +21,11 @@ pub use fk::{forward_kinematics, tool_pose, tool_positions};
 pub use jacobian::{jacobian_body, jacobian_point, jacobian_space, jacobian_tip};
 pub use model::{Data, Joint, JointLimits, JointMotion, LinkCapsule, Model};
 pub use module::{Axis, JointKind, Module, RobotDescription};
-pub use robot_file::{LoadedRobot, load_robot_file, named_robot, parse_robot_str, to_robot_toml};
+pub use robot_file::{
+    LoadedRobot, RobotFileWarning, load_robot_file, named_robot, parse_robot_str, to_robot_toml,
+};
 pub use scene::{LinkDistance, Obstacle, ObstacleShape, Scene};
+pub use task_reference::{TaskReference, TaskSample};
 
 /// The dissertation's 7-DOF robot (SPEC §1.4 defaults), built.
 #[must_use]

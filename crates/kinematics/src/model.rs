@@ -183,6 +183,21 @@ fn rpy_matrix(rpy: [f64; 3]) -> DMat3 {
 }
 
 impl Model {
+    /// A strict upper bound on the distance from the base origin to the tool tip: every
+    /// placement and the tool offset at full length, every prismatic joint at its largest |q|.
+    /// A target farther than this from the base is outside the workspace.
+    #[must_use]
+    pub fn reach_bound(&self) -> f64 {
+        let mut r = self.last_from_tool.translation.length();
+        for j in &self.joints {
+            r += j.parent_from_joint.translation.length();
+            if j.motion.kind() == JointKind::Prismatic {
+                r += j.limits.lower.abs().max(j.limits.upper.abs());
+            }
+        }
+        r
+    }
+
     /// Number of joints (degrees of freedom) n.
     #[must_use]
     pub fn nq(&self) -> usize {

@@ -19,6 +19,9 @@ pub use potential::{FieldEvaluation, PotentialField};
 pub use reference::{Reference, ReferenceSample, TimingOptions, reference_of};
 pub use replan::{Replanner, SenseOutcome};
 pub use rrt::{CapsuleChecker, RrtOptions, RrtReport, rrt_connect};
-pub use scenario::{Endpoint, Scenario, ScenarioFileError, load_scenario, parse_scenario_str};
+pub use scenario::{
+    Endpoint, MissionSections, Scenario, ScenarioFileError, ScenarioSource, load_scenario,
+    parse_mission_str, parse_scenario_str, read_scenario_source,
+};
 pub use sensing::{KnownObstacles, RangeSensors};
 pub use world::{ActsOn, World};

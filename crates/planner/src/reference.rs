@@ -18,8 +18,9 @@
 use crate::apf::{Plan, PlanStatus};
 use crate::error::PlannerError;
 use glam::{DMat3, DVec3};
-use modex_lie::Se3;
+use modex_kinematics::task_reference::{TaskReference, TaskSample};
 use modex_lie::so3;
+use modex_lie::{Se3, Twist};
 use serde::{Deserialize, Serialize};
 
 /// Limits and smoothing of the time parametrisation, SI units.
@@ -92,6 +93,30 @@ pub struct ReferenceSample {
     pub angular_velocity: DVec3,
     /// Desired tool acceleration p̈_d (m/s²).
     pub acceleration: DVec3,
+}
+
+impl ReferenceSample {
+    /// What the redundancy resolver tracks: the pose (p_d, R_d) and the velocity (ṗ_d, ω_d).
+    /// The one conversion from a planner sample to a resolver target.
+    #[must_use]
+    pub fn task_sample(&self) -> TaskSample {
+        TaskSample {
+            pose: Se3::from_rotation_translation(self.rotation, self.position),
+            velocity: Twist::new(self.velocity, self.angular_velocity),
+        }
+    }
+}
+
+impl TaskReference for Reference {
+    /// The end time: the reference is defined on [0, T] (the start sample before its start,
+    /// at rest at its end point after T).
+    fn duration(&self) -> f64 {
+        self.end_time()
+    }
+
+    fn sample(&self, t: f64) -> TaskSample {
+        Reference::sample(self, t).task_sample()
+    }
 }
 
 /// A smoothed, velocity- and acceleration-bounded reference along a path. Sampling does not

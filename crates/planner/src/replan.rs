@@ -121,6 +121,26 @@ impl Replanner {
         Ok(())
     }
 
+    /// Heads for a new goal (the next waypoint of a mission): re-plans from the reference
+    /// state at `time` with the obstacles known now.
+    pub fn set_goal(&mut self, goal: &Se3, time: f64) -> Result<(), PlannerError> {
+        if !goal.is_finite() {
+            return Err(PlannerError::InvalidParameter {
+                name: "goal",
+                value: f64::NAN,
+                allowed: "a finite pose",
+            });
+        }
+        self.goal = *goal;
+        self.replan(time)
+    }
+
+    /// The goal the current plan heads for.
+    #[must_use]
+    pub fn goal(&self) -> &Se3 {
+        &self.goal
+    }
+
     /// The current timed reference.
     #[must_use]
     pub fn reference(&self) -> &Reference {

@@ -4,7 +4,8 @@
 //!
 //! ```toml
 //! name = "case-study"
-//! robot = "dissertation-7dof"     # fixtures/robots/<robot>.toml (searched upwards), or hyper-N
+//! robot = "dissertation-7dof"     # fixtures/robots/<robot>.toml (searched upwards), hyper-N,
+//!                                 # or a robot file's path relative to this file ("arm.toml")
 //! description = "SPEC E9"         # optional
 //! duration_s = 4.0                # optional
 //!
@@ -16,6 +17,9 @@
 //! [goal]                          # the same keys; q is the joint-space planners' goal and
 //! position_mm = [40.0, 50.0, 450.0]   # must put the tool within 1 mm of position_mm
 //! rpy = [0.2, 0.4, 0.25]
+//!
+//! [[waypoints]]                   # optional: tool poses visited in order before the goal
+//! position_mm = [30.0, 20.0, 430.0]   # (the keys of [start]; q alone gives FK(q))
 //!
 //! [sensors]                       # optional; these defaults (SPEC §1.6)
 //! range_mm = 10.0
@@ -51,6 +55,11 @@
 //! influence_window_s = [0.2, 0.5]
 //! influence_region_mm = { x = [5.0, 15.0], y = [5.0, 20.0], z = [410.0, 420.0] }
 //! ```
+//!
+//! A scenario may also describe a whole mission: `[mission]`, `[[controller]]` and `[[plant]]`
+//! tables belong to the mission loop of `modex-sim`, which reads them with
+//! [`parse_mission_str`] (their schema is that crate's; this parser keeps their spans).
+//! [`parse_scenario_str`] reads the scenario part only.
 
 use crate::apf::{Plan, PlannerOptions, plan};
 use crate::error::PlannerError;
@@ -60,12 +69,14 @@ use crate::world::{ActsOn, World};
 use glam::{DMat3, DVec3};
 use modex_kinematics::scene::link_obstacle_distance;
 use modex_kinematics::{
-    Model, Obstacle, ObstacleShape, Scene, forward_kinematics, named_robot, tool_pose,
+    Model, Obstacle, ObstacleShape, RobotDescription, RobotFileWarning, Scene, forward_kinematics,
+    load_robot_file, named_robot, tool_pose,
 };
 use modex_lie::{Se3, so3};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Deserialize;
+use serde::de::DeserializeOwned;
 use std::collections::HashMap;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
@@ -91,6 +102,20 @@ pub struct ScenarioFileError {
 }
 
 impl ScenarioFileError {
+    /// An error at byte range `span` of `text` (the file named `file`), for crates that
+    /// validate sections of a scenario file this crate only parses (the mission loop's).
+    #[must_use]
+    pub fn at(
+        file: &str,
+        text: &str,
+        span: &Range<usize>,
+        key: impl Into<String>,
+        value: impl Into<String>,
+        problem: impl Into<String>,
+    ) -> Box<Self> {
+        Ctx { file, text }.error(span, key, value, problem)
+    }
+
     fn detail(&self) -> String {
         match (self.key.is_empty(), self.value.is_empty()) {
             (true, _) => self.problem.clone(),
@@ -146,14 +171,20 @@ pub struct Scenario {
     pub name: String,
     /// Free text.
     pub description: String,
-    /// The robot's name as written.
+    /// The robot's name or path as written.
     pub robot: String,
+    /// The robot's description (the modules; what a perturbed plant is built from).
+    pub robot_description: RobotDescription,
+    /// Warnings the robot file raised (suspicious values that were accepted).
+    pub robot_warnings: Vec<RobotFileWarning>,
     /// The robot.
     pub model: Model,
     /// The start.
     pub start: Endpoint,
     /// The goal.
     pub goal: Endpoint,
+    /// Tool poses visited in order before the goal (empty: straight to the goal).
+    pub waypoints: Vec<Endpoint>,
     /// Obstacles (listed ones first, then the rubble) and their roles.
     pub world: World,
     /// The link range sensors.
@@ -193,13 +224,18 @@ impl Scenario {
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-struct FileScenario {
+#[serde(bound = "M: DeserializeOwned, C: DeserializeOwned, P: DeserializeOwned")]
+struct FileScenario<M, C, P> {
     name: Spanned<String>,
     robot: Spanned<String>,
     description: Option<String>,
     duration_s: Option<Spanned<f64>>,
     start: Spanned<FileEndpoint>,
     goal: Spanned<FileEndpoint>,
+    waypoints: Option<Vec<Spanned<FileEndpoint>>>,
+    mission: Option<Spanned<M>>,
+    controller: Option<Vec<Spanned<C>>>,
+    plant: Option<Vec<Spanned<P>>>,
     sensors: Option<Spanned<FileSensors>>,
     planner: Option<Spanned<FilePlanner>>,
     obstacles: Option<Vec<Spanned<FileObstacle>>>,
@@ -868,11 +904,47 @@ fn planner(ctx: &Ctx, p: Option<&Spanned<FilePlanner>>) -> Result<(PlannerOption
     Ok((o, goal_reached))
 }
 
+/// The mission sections of a scenario file (`[mission]`, `[[controller]]`, `[[plant]]`) as
+/// deserialised by the caller's types, with their spans and the file's text, so that the
+/// crate owning them can validate them with located errors ([`ScenarioFileError::at`]).
+#[derive(Debug)]
+pub struct MissionSections<M, C, P> {
+    /// The file's name as given.
+    pub file: String,
+    /// The file's text (the spans index it).
+    pub text: String,
+    /// `[mission]`, if present.
+    pub mission: Option<Spanned<M>>,
+    /// Every `[[controller]]` table, in file order.
+    pub controller: Vec<Spanned<C>>,
+    /// Every `[[plant]]` table, in file order.
+    pub plant: Vec<Spanned<P>>,
+}
+
 /// Parses and validates scenario text; `file` names it in messages, and `robots_dir` holds the
-/// robot files its `robot` key names (`hyper-N` needs none).
+/// robot files its `robot` key names (`hyper-N` needs none) and is the folder a robot file
+/// path is relative to. Mission sections (`[mission]`, `[[controller]]`, `[[plant]]`) must be
+/// TOML tables but are not read here: the mission loop reads them ([`parse_mission_str`]).
 pub fn parse_scenario_str(text: &str, file: &str, robots_dir: &Path) -> Result<Scenario, Located> {
+    use serde::de::IgnoredAny;
+    parse_mission_str::<IgnoredAny, IgnoredAny, IgnoredAny>(text, file, robots_dir).map(|(s, _)| s)
+}
+
+/// Whether a `robot` value names a file rather than a fixture or `hyper-N`.
+fn is_robot_path(robot: &str) -> bool {
+    robot.ends_with(".toml") || robot.contains('/') || robot.contains('\\')
+}
+
+/// [`parse_scenario_str`] for a mission file: the `[mission]`, `[[controller]]` and
+/// `[[plant]]` tables are deserialised as `M`, `C` and `P` (strict types of the caller) and
+/// handed back with their spans.
+pub fn parse_mission_str<M: DeserializeOwned, C: DeserializeOwned, P: DeserializeOwned>(
+    text: &str,
+    file: &str,
+    robots_dir: &Path,
+) -> Result<(Scenario, MissionSections<M, C, P>), Located> {
     let ctx = Ctx { file, text };
-    let raw: FileScenario = toml::from_str(text).map_err(|e| {
+    let raw: FileScenario<M, C, P> = toml::from_str(text).map_err(|e| {
         let span = e.span().unwrap_or(0..0);
         ctx.error(&span, "", "", e.message().trim().to_string())
     })?;
@@ -886,18 +958,44 @@ pub fn parse_scenario_str(text: &str, file: &str, robots_dir: &Path) -> Result<S
         ));
     }
     let robot = raw.robot.get_ref().clone();
-    let model = named_robot(&robot, robots_dir)
-        .and_then(|d| Model::from_description(&d))
-        .map_err(|e| {
-            ctx.error(
-                &raw.robot.span(),
-                "robot",
-                format!("{robot:?}"),
-                format!("cannot load the robot from {}: {e}", robots_dir.display()),
-            )
-        })?;
+    let loaded = if is_robot_path(&robot) {
+        let path = robots_dir.join(&robot);
+        load_robot_file(&path).map(|l| (l.description, l.warnings))
+    } else {
+        named_robot(&robot, robots_dir).map(|d| (d, Vec::new()))
+    };
+    let (robot_description, robot_warnings) = loaded.map_err(|e| {
+        ctx.error(
+            &raw.robot.span(),
+            "robot",
+            format!("{robot:?}"),
+            if is_robot_path(&robot) {
+                format!(
+                    "cannot load the robot file {}: {e}",
+                    robots_dir.join(&robot).display()
+                )
+            } else {
+                format!("cannot load the robot from {}: {e}", robots_dir.display())
+            },
+        )
+    })?;
+    let model = Model::from_description(&robot_description).map_err(|e| {
+        ctx.error(
+            &raw.robot.span(),
+            "robot",
+            format!("{robot:?}"),
+            format!("the robot is invalid: {e}"),
+        )
+    })?;
     let start = endpoint(&ctx, "start", &raw.start, &model)?;
     let goal = endpoint(&ctx, "goal", &raw.goal, &model)?;
+    let waypoints = raw
+        .waypoints
+        .iter()
+        .flatten()
+        .enumerate()
+        .map(|(i, w)| endpoint(&ctx, &format!("waypoints[{i}]"), w, &model))
+        .collect::<Result<Vec<_>, _>>()?;
     let duration = match &raw.duration_s {
         Some(d) => Some(ctx.number(
             d,
@@ -975,16 +1073,24 @@ pub fn parse_scenario_str(text: &str, file: &str, robots_dir: &Path) -> Result<S
         }
         None => None,
     };
-    for (which, e, span) in [
-        ("start", &start, raw.start.span()),
-        ("goal", &goal, raw.goal.span()),
-    ] {
+    let mut endpoints = vec![
+        ("start".to_string(), &start, raw.start.span()),
+        ("goal".to_string(), &goal, raw.goal.span()),
+    ];
+    for (i, (w, raw_w)) in waypoints
+        .iter()
+        .zip(raw.waypoints.iter().flatten())
+        .enumerate()
+    {
+        endpoints.push((format!("waypoints[{i}]"), w, raw_w.span()));
+    }
+    for (which, e, span) in endpoints {
         for (o, a) in obstacles.iter().zip(&acts_on) {
             let (rho, _) = o.distance_to_point(e.pose.translation);
             if a.on_point() && rho <= 0.0 {
                 return Err(ctx.error(
                     &span,
-                    which,
+                    which.clone(),
                     "",
                     format!(
                         "the {which} tool point {} is inside obstacle `{}` ({:?} mm deep); it must lie outside every obstacle acting on the tool point",
@@ -1032,13 +1138,16 @@ pub fn parse_scenario_str(text: &str, file: &str, robots_dir: &Path) -> Result<S
         scene: Scene { obstacles },
         acts_on,
     };
-    Ok(Scenario {
+    let scenario = Scenario {
         name,
         description: raw.description.unwrap_or_default(),
         robot,
+        robot_description,
+        robot_warnings,
         model,
         start,
         goal,
+        waypoints,
         world,
         sensors,
         surface_of_influence: soi,
@@ -1047,14 +1156,22 @@ pub fn parse_scenario_str(text: &str, file: &str, robots_dir: &Path) -> Result<S
         duration,
         rubble: rubble_spec,
         paper,
-    })
+    };
+    let sections = MissionSections {
+        file: file.to_string(),
+        text: text.to_string(),
+        mission: raw.mission,
+        controller: raw.controller.unwrap_or_default(),
+        plant: raw.plant.unwrap_or_default(),
+    };
+    Ok((scenario, sections))
 }
 
-/// The `robots/` folder nearest above `scenario` that holds `<robot>.toml` (for `hyper-N`, the
-/// scenario's own folder).
+/// The `robots/` folder nearest above `scenario` that holds `<robot>.toml` (for `hyper-N` or a
+/// robot file path, the scenario's own folder).
 fn robots_dir_for(scenario: &Path, robot: &str) -> Option<PathBuf> {
     let start = scenario.parent()?;
-    if robot.starts_with("hyper-") {
+    if robot.starts_with("hyper-") || is_robot_path(robot) {
         return Some(start.to_path_buf());
     }
     start
@@ -1063,22 +1180,31 @@ fn robots_dir_for(scenario: &Path, robot: &str) -> Option<PathBuf> {
         .find(|d| d.join(format!("{robot}.toml")).is_file())
 }
 
-/// Reads, parses and validates a scenario file, finding its robot in the nearest `robots/`
-/// folder above it (`fixtures/robots/` for `fixtures/scenarios/**`).
-pub fn load_scenario(path: &Path) -> Result<Scenario, PlannerError> {
+/// A scenario file's text, its name for messages, and the folder its robot is found in.
+pub struct ScenarioSource {
+    /// The file's text.
+    pub text: String,
+    /// The path as given (for messages).
+    pub file: String,
+    /// Where `robot` is looked up (see [`parse_scenario_str`]).
+    pub robots_dir: PathBuf,
+}
+
+/// Reads a scenario file and finds its robot's folder: the nearest `robots/` above it that
+/// holds `<robot>.toml` (`fixtures/robots/` for `fixtures/scenarios/**`), or the file's own
+/// folder for `hyper-N` and robot file paths.
+pub fn read_scenario_source(path: &Path) -> Result<ScenarioSource, PlannerError> {
     let name = path.display().to_string();
-    let read_error = |problem: String| {
+    let text = std::fs::read_to_string(path).map_err(|e| {
         Box::new(ScenarioFileError {
             file: name.clone(),
             line: 0,
             column: 0,
             key: String::new(),
             value: String::new(),
-            problem,
+            problem: format!("cannot read the file: {e}"),
         })
-    };
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| read_error(format!("cannot read the file: {e}")))?;
+    })?;
     // The robot name is needed before the full parse to find its folder; a file whose robot
     // cannot be read yet still gets the full parser's located error.
     #[derive(Deserialize)]
@@ -1090,7 +1216,18 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, PlannerError> {
         .and_then(|t| toml::Value::Table(t).try_into::<RobotOnly>().ok())
         .and_then(|r| r.robot)
         .unwrap_or_default();
-    let dir = robots_dir_for(path, &robot)
+    let robots_dir = robots_dir_for(path, &robot)
         .unwrap_or_else(|| path.parent().map(Path::to_path_buf).unwrap_or_default());
-    Ok(parse_scenario_str(&text, &name, &dir)?)
+    Ok(ScenarioSource {
+        text,
+        file: name,
+        robots_dir,
+    })
+}
+
+/// Reads, parses and validates a scenario file (see [`read_scenario_source`] for where its
+/// robot is found).
+pub fn load_scenario(path: &Path) -> Result<Scenario, PlannerError> {
+    let src = read_scenario_source(path)?;
+    Ok(parse_scenario_str(&src.text, &src.file, &src.robots_dir)?)
 }

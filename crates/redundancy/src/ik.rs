@@ -170,19 +170,6 @@ pub struct PoseIk {
     max_rows: usize,
 }
 
-/// A strict upper bound on the distance from the base origin to the tool tip: every
-/// placement and the tool offset at full length, every prismatic joint at its largest |q|.
-fn reach_bound(model: &Model) -> f64 {
-    let mut r = model.last_from_tool.translation.length();
-    for j in &model.joints {
-        r += j.parent_from_joint.translation.length();
-        if j.motion.kind() == JointKind::Prismatic {
-            r += j.limits.lower.abs().max(j.limits.upper.abs());
-        }
-    }
-    r
-}
-
 /// Points k = 1, 2, … of the Roberts R_n sequence u_k = frac(½ + k α), α_i = φ_n^{−(i+1)}
 /// with φ_n the positive root of x^{n+1} = x + 1, mapped into the joint ranges as
 /// `Model::configuration_from_unit` does (continuous joints onto [−π, π)).
@@ -255,7 +242,7 @@ impl PoseIk {
             q_try: vec![0.0; n],
             q_best: vec![0.0; n],
             starts: restart_configurations(model, options.restarts),
-            reach: reach_bound(model),
+            reach: model.reach_bound(),
             max_rows,
         })
     }

@@ -3,7 +3,7 @@
 pub mod error;
 pub mod ik;
 pub mod oca;
-mod proximity;
+pub mod proximity;
 pub mod reference;
 pub mod resolver;
 pub mod task;
@@ -14,6 +14,7 @@ pub mod weights;
 pub use error::RedundancyError;
 pub use ik::{IkOptions, IkReport, IkStatus, PoseIk};
 pub use oca::{Activation, OcaOptions, oca_row, oca_task_value};
+pub use proximity::Proximity;
 pub use reference::{SampledReference, TaskReference, TaskSample};
 pub use resolver::{LimitSwitches, Resolver, ResolverOptions, StepOutcome};
 pub use task::{ClikGains, MainTask, PoseError};

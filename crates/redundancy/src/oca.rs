@@ -99,6 +99,11 @@ impl Activation {
         *a
     }
 
+    /// Sets pair `pair`'s state (e.g. carried over from another scene's pairs).
+    pub fn set(&mut self, pair: usize, active: bool) {
+        self.active[pair] = active;
+    }
+
     /// Whether pair `pair` is active.
     #[must_use]
     pub fn is_active(&self, pair: usize) -> bool {

@@ -43,9 +43,11 @@ fn segment_point_distance(a: DVec3, b: DVec3, x: DVec3) -> f64 {
     (a + d * t - x).length()
 }
 
-/// Buffers of the pair selection, sized for a number of capsules and obstacles.
+/// Buffers of the pair selection, sized for a number of capsules and obstacles: the resolver's
+/// distance queries, and the exact smallest clearance of a configuration to a scene for anyone
+/// who needs it (the mission loop's collision checks) without computing every pair.
 #[derive(Clone, Debug)]
-pub(crate) struct Proximity {
+pub struct Proximity {
     obstacles: usize,
     segments: Vec<(DVec3, DVec3)>,
     lower: Vec<f64>,
@@ -54,7 +56,9 @@ pub(crate) struct Proximity {
 }
 
 impl Proximity {
-    pub(crate) fn new(capsules: usize, obstacles: usize) -> Self {
+    /// Buffers for `capsules` × `obstacles` pairs.
+    #[must_use]
+    pub fn new(capsules: usize, obstacles: usize) -> Self {
         let pairs = capsules * obstacles;
         Self {
             obstacles,
@@ -68,7 +72,7 @@ impl Proximity {
     /// Exact distances of every pair whose bound is within `range`, and of the pairs needed
     /// for the exact minimum, at the frames of the last FK in `data`. Returns the minimum
     /// (+∞ without pairs).
-    pub(crate) fn update(
+    pub fn update(
         &mut self,
         model: &Model,
         data: &Data,
@@ -129,7 +133,8 @@ impl Proximity {
     }
 
     /// The exact distance of `pair` if it was computed, else its lower bound.
-    pub(crate) fn distance_or_bound(&self, pair: usize) -> f64 {
+    #[must_use]
+    pub fn distance_or_bound(&self, pair: usize) -> f64 {
         match self.exact[pair] {
             Some(i) => self.distances[i].distance,
             None => self.lower[pair],
@@ -137,17 +142,20 @@ impl Proximity {
     }
 
     /// The exact distance record of `pair`, if computed.
-    pub(crate) fn exact(&self, pair: usize) -> Option<&LinkDistance> {
+    #[must_use]
+    pub fn exact(&self, pair: usize) -> Option<&LinkDistance> {
         self.exact[pair].map(|i| &self.distances[i])
     }
 
     /// Every exact distance computed by the last update, in the order computed.
-    pub(crate) fn distances(&self) -> &[LinkDistance] {
+    #[must_use]
+    pub fn distances(&self) -> &[LinkDistance] {
         &self.distances
     }
 
     /// Number of pairs.
-    pub(crate) fn pairs(&self) -> usize {
+    #[must_use]
+    pub fn pairs(&self) -> usize {
         self.lower.len()
     }
 }

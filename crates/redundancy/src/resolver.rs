@@ -157,6 +157,86 @@ impl Resolver {
         self.activation.reset();
     }
 
+    /// Changes the obstacles the resolver works among (e.g. when the range sensors reveal
+    /// one), keeping the Table 1 state of every pair whose obstacle was already there:
+    /// `previous[j]` is the index, in the scene used so far, of the new scene's obstacle `j`,
+    /// or `None` for an obstacle new to the resolver (its pairs start released). Rebuilding
+    /// the resolver instead would release every pair, so an active row would drop out for a
+    /// step and its hysteresis would restart. Allocates: call it when the scene changes.
+    pub fn set_scene(
+        &mut self,
+        model: &Model,
+        scene: &Scene,
+        previous: &[Option<usize>],
+    ) -> Result<(), RedundancyError> {
+        if previous.len() != scene.obstacles.len() {
+            return Err(RedundancyError::DimensionMismatch {
+                what: "previous (one entry per obstacle of the new scene)",
+                expected: scene.obstacles.len(),
+                got: previous.len(),
+            });
+        }
+        if let Some(&bad) = previous.iter().flatten().find(|&&i| i >= self.obstacles) {
+            return Err(RedundancyError::SceneMismatch {
+                expected: self.obstacles,
+                got: bad + 1,
+            });
+        }
+        let capsules = model.capsules.len();
+        if capsules * self.obstacles != self.proximity.pairs() {
+            return Err(RedundancyError::DimensionMismatch {
+                what: "model capsules (the resolver was built for another model)",
+                expected: self.proximity.pairs() / self.obstacles.max(1),
+                got: capsules,
+            });
+        }
+        let old = std::mem::replace(
+            &mut self.activation,
+            Activation::new(capsules * scene.obstacles.len()),
+        );
+        let (old_count, new_count) = (self.obstacles, scene.obstacles.len());
+        for c in 0..capsules {
+            for (j, i) in previous.iter().enumerate() {
+                if let Some(i) = *i
+                    && old.is_active(c * old_count + i)
+                {
+                    self.activation.set(c * new_count + j, true);
+                }
+            }
+        }
+        self.obstacles = new_count;
+        self.proximity = Proximity::new(capsules, new_count);
+        self.candidates = Vec::with_capacity(capsules * new_count);
+        Ok(())
+    }
+
+    /// [`Resolver::set_scene`] with the correspondence found by identity: an obstacle of
+    /// `scene` keeps the state of the first unused obstacle of `previous` with the same name,
+    /// shape and pose.
+    pub fn set_scene_from(
+        &mut self,
+        model: &Model,
+        previous: &Scene,
+        scene: &Scene,
+    ) -> Result<(), RedundancyError> {
+        let mut used = vec![false; previous.obstacles.len()];
+        let map: Vec<Option<usize>> = scene
+            .obstacles
+            .iter()
+            .map(|o| {
+                let i = previous.obstacles.iter().enumerate().position(|(i, p)| {
+                    !used[i]
+                        && p.name == o.name
+                        && p.shape == o.shape
+                        && p.world_from_obstacle == o.world_from_obstacle
+                })?;
+                used[i] = true;
+                Some(i)
+            })
+            .collect();
+        self.set_scene(model, scene, &map)
+    }
+
     /// The Table 1 activation state, capsule-major.
     #[must_use]
     pub fn activation(&self) -> &Activation {

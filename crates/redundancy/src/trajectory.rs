@@ -163,17 +163,27 @@ pub fn resolve(
             std::mem::swap(&mut q, &mut q_next);
         }
     }
-    if steps > 0 {
-        for k in 0..=steps {
-            let (a, b, h) = match k {
-                0 => (0, 1, dt),
-                k if k == steps => (steps - 1, steps, dt),
-                k => (k - 1, k + 1, 2.0 * dt),
-            };
+    for k in 0..=steps {
+        if let Some((a, b, span)) = acceleration_stencil(k, steps) {
+            let h = span as f64 * dt;
             for j in 0..n {
                 out.qdd[k * n + j] = (out.qd[b * n + j] - out.qd[a * n + j]) / h;
             }
         }
     }
     Ok(out)
+}
+
+/// Which rate samples q̈_k differences, for samples 0..=last (SPEC E9: central differences,
+/// one-sided at both ends): `(a, b, span)` with q̈_k = (q̇_b − q̇_a)/(span·dt), or `None` for
+/// a single sample (q̈ = 0). The one home of this rule: [`resolve`] and the mission loop of
+/// `modex-sim` both use it.
+#[must_use]
+pub fn acceleration_stencil(k: usize, last: usize) -> Option<(usize, usize, u32)> {
+    match (k, last) {
+        (_, 0) => None,
+        (0, _) => Some((0, 1, 1)),
+        (k, last) if k >= last => Some((last - 1, last, 1)),
+        (k, _) => Some((k - 1, k + 1, 2)),
+    }
 }

@@ -248,3 +248,89 @@ fn options_round_trip_through_serde_with_defaults() {
     assert_eq!(o.oca.surface_of_influence, 0.010);
     assert!(serde_json::from_str::<ResolverOptions>(r#"{"gainz": {}}"#).is_err());
 }
+
+/// A ball whose surface is `gap` (m) from capsule `capsule`'s surface at `q`, on the side the
+/// link's closest point faces away from the axis.
+fn ball_at_gap(model: &modex_kinematics::Model, q: &[f64], capsule: usize, gap: f64) -> Obstacle {
+    let mut data = model.create_data();
+    modex_kinematics::forward_kinematics(model, &mut data, q).unwrap();
+    let (a, b) = modex_kinematics::scene::capsule_segment(model, &data, capsule).unwrap();
+    let mid = 0.5 * (a + b);
+    let axis = (b - a).normalize();
+    let side = axis.any_orthonormal_vector();
+    let radius = 5e-3;
+    let centre = mid + side * (model.capsules[capsule].radius + gap + radius);
+    Obstacle::ball(format!("ball-{capsule}"), centre, radius).unwrap()
+}
+
+#[test]
+fn revealing_an_obstacle_keeps_the_hysteresis_of_the_others() {
+    let model = dissertation_7dof();
+    let q = [0.01, 0.2, 0.3, 0.01, -0.4, 0.3, 0.1];
+    let options = ResolverOptions::default();
+    let (ro, h) = (options.oca.surface_of_influence, options.oca.hysteresis);
+    assert!(h > 0.0, "the test needs a hysteresis band");
+    let hold = TaskSample::hold(tool_pose(&model, &q).unwrap());
+    // Obstacle A inside R_o activates its pair; moved into the band (R_o, R_o + h] it stays
+    // active only through the hysteresis.
+    let inside = Scene {
+        obstacles: vec![ball_at_gap(&model, &q, 1, 0.5 * ro)],
+    };
+    let band = Scene {
+        obstacles: vec![ball_at_gap(&model, &q, 1, ro + 0.5 * h)],
+    };
+    let mut resolver = Resolver::new(&model, &inside, options).unwrap();
+    assert_eq!(
+        resolver
+            .step(&model, &inside, &q, &hold, 1e-3)
+            .unwrap()
+            .active_constraints,
+        1
+    );
+    // Same obstacle identity (index 0 → 0) at its band position: still active.
+    resolver.set_scene(&model, &band, &[Some(0)]).unwrap();
+    assert_eq!(
+        resolver
+            .step(&model, &band, &q, &hold, 1e-3)
+            .unwrap()
+            .active_constraints,
+        1
+    );
+    // A second obstacle is revealed far away, listed first: A's pair keeps its state.
+    let far = Obstacle::ball("far", DVec3::new(1.0, 1.0, 1.0), 0.01).unwrap();
+    let revealed = Scene {
+        obstacles: vec![far, band.obstacles[0].clone()],
+    };
+    resolver
+        .set_scene(&model, &revealed, &[None, Some(0)])
+        .unwrap();
+    let kept = *resolver.step(&model, &revealed, &q, &hold, 1e-3).unwrap();
+    assert_eq!(kept.active_constraints, 1, "A stays active in the band");
+    let c = model.capsules.len();
+    let capsule = 1;
+    assert!(resolver.activation().is_active(capsule * 2 + 1));
+    assert_eq!(resolver.activation().count(), 1);
+    // A resolver rebuilt for the new scene has forgotten A: in the band it is released.
+    let mut rebuilt = Resolver::new(&model, &revealed, options).unwrap();
+    let fresh = *rebuilt.step(&model, &revealed, &q, &hold, 1e-3).unwrap();
+    assert_eq!(fresh.active_constraints, 0, "a rebuilt resolver resets A");
+    assert_eq!(rebuilt.activation().as_slice().len(), c * 2);
+    // By identity: the same correspondence is found from the scenes themselves.
+    let mut by_identity = Resolver::new(&model, &band, options).unwrap();
+    by_identity.set_scene(&model, &inside, &[Some(0)]).unwrap();
+    by_identity.step(&model, &inside, &q, &hold, 1e-3).unwrap();
+    by_identity.set_scene(&model, &band, &[Some(0)]).unwrap();
+    by_identity
+        .set_scene_from(&model, &band, &revealed)
+        .unwrap();
+    assert_eq!(
+        by_identity
+            .step(&model, &revealed, &q, &hold, 1e-3)
+            .unwrap()
+            .active_constraints,
+        1
+    );
+    // A bad correspondence is an error, not a panic.
+    assert!(resolver.set_scene(&model, &revealed, &[None]).is_err());
+    assert!(resolver.set_scene(&model, &band, &[Some(7)]).is_err());
+}

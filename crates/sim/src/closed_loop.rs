@@ -133,7 +133,7 @@ impl RunReport {
     }
 }
 
-#[derive(Clone, Default)]
+#[derive(Clone, Debug, Default)]
 struct Accumulator {
     sum_sq: f64,
     max: f64,
@@ -150,175 +150,270 @@ struct Accumulator {
     effort_sq: f64,
 }
 
-/// Runs the closed loop from the plant's current state for `options.duration`; the time of
-/// plant step k is k·h (the plant's step count carries over saved states). The controller
-/// sees the measured state and the reference at each control sample and its torque is held for
-/// `substeps` plant steps; the disturbance enters every plant step as τ_net = u − τ_d.
-pub fn run_closed_loop(
-    plant: &mut Plant<'_>,
-    controller: &mut dyn Controller,
-    reference: &dyn JointReference,
-    disturbance: &mut dyn Disturbance,
-    options: &LoopOptions,
-) -> Result<RunReport, SimError> {
-    let n = plant.model().nq();
-    check_step("options.step", options.step)?;
-    check_step("options.duration", options.duration)?;
-    for (what, got) in [
-        ("controller", controller.dof()),
-        ("reference", reference.dof()),
-    ] {
-        if got != n {
-            return Err(SimError::DimensionMismatch {
-                what,
-                expected: n,
-                got,
-            });
-        }
-    }
-    if options.substeps == 0 {
-        return Err(SimError::InvalidParameter {
-            field: "options.substeps".into(),
-            value: 0.0,
-            allowed: "at least 1 plant step per control sample",
-        });
-    }
-    let ts = options.control_period();
-    let total_samples = (options.duration / ts).round() as u64;
-    let per_cycle = options.cycle.map(|c| ((c / ts).round() as u64).max(1));
-    let (mut qd_ref, mut qdd_ref, mut q_ref) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    let (mut tau_d, mut tau_net) = (vec![0.0; n], vec![0.0; n]);
-    let (mut q_meas, mut qd_meas) = (vec![0.0; n], vec![0.0; n]);
-    let mut acc = vec![Accumulator::default(); n];
-    let mut log = Vec::new();
-    let mut robust_series: Vec<Vec<f64>> = if options.keep_robust_series {
-        vec![Vec::with_capacity(total_samples as usize); n]
-    } else {
-        Vec::new()
-    };
-    // Times come from the integer step count (t = steps·h), not from an accumulated sum, so
-    // a run resumed from a saved state sees bit-identical reference and disturbance times.
-    // That needs a plant advanced only by steps of this h: refuse one whose clock disagrees.
-    let step0 = plant.steps();
-    let time_of = |step: u64| step as f64 * options.step;
-    if (plant.time() - time_of(step0)).abs() > 0.5 * options.step {
-        return Err(SimError::InvalidParameter {
-            field: "plant time".into(),
-            value: plant.time(),
-            allowed: "steps × options.step: a closed loop continues a plant advanced only by fixed steps of its h",
-        });
-    }
-    let mut status = RunStatus::Completed;
-    let mut samples = 0u64;
-    'run: for k in 0..total_samples {
-        let t = time_of(step0 + k * options.substeps as u64);
-        reference.sample(t, &mut q_ref, &mut qd_ref, &mut qdd_ref);
-        q_meas.copy_from_slice(plant.q());
-        qd_meas.copy_from_slice(plant.qd());
-        let input = ControlInput {
-            q: &q_meas,
-            qd: &qd_meas,
-            q_desired: &q_ref,
-            qd_desired: &qd_ref,
-            qdd_desired: &qdd_ref,
-            sample_time: ts,
-        };
-        let out = match controller.step(&input) {
-            Ok(out) => out,
-            Err(e) => {
-                // Sizes were checked above: what fails now is a non-finite torque.
-                status = RunStatus::Diverged(Divergence {
-                    time: t,
-                    step: plant.steps(),
-                    quantity: format!("controller output ({e})"),
-                    joint: None,
-                    value: f64::NAN,
-                    suggested_step: 0.1 * options.step,
+/// The closed loop advanced in pieces: the same run as [`run_closed_loop`], stopped and
+/// continued at any control sample (the mission loop advances it one reference tick at a
+/// time, as the resolver produces the joint reference). Every buffer is sized at creation;
+/// [`ClosedLoop::advance`] allocates only for the log rows it keeps.
+#[derive(Clone, Debug)]
+pub struct ClosedLoop {
+    options: LoopOptions,
+    n: usize,
+    ts: f64,
+    total_samples: u64,
+    per_cycle: Option<u64>,
+    step0: u64,
+    next_sample: u64,
+    samples: u64,
+    q_ref: Vec<f64>,
+    qd_ref: Vec<f64>,
+    qdd_ref: Vec<f64>,
+    tau_d: Vec<f64>,
+    tau_net: Vec<f64>,
+    q_meas: Vec<f64>,
+    qd_meas: Vec<f64>,
+    acc: Vec<Accumulator>,
+    log: Vec<LogRow>,
+    robust_series: Vec<Vec<f64>>,
+    status: RunStatus,
+}
+
+impl ClosedLoop {
+    /// A loop for `plant` and a controller and reference of `controller_dof` and
+    /// `reference_dof` joints, starting at the plant's current step; checks the options.
+    pub fn new(
+        plant: &Plant<'_>,
+        controller_dof: usize,
+        reference_dof: usize,
+        options: &LoopOptions,
+    ) -> Result<Self, SimError> {
+        let n = plant.model().nq();
+        check_step("options.step", options.step)?;
+        check_step("options.duration", options.duration)?;
+        for (what, got) in [("controller", controller_dof), ("reference", reference_dof)] {
+            if got != n {
+                return Err(SimError::DimensionMismatch {
+                    what,
+                    expected: n,
+                    got,
                 });
-                break 'run;
-            }
-        };
-        samples += 1;
-        for i in 0..n {
-            let a = &mut acc[i];
-            let e = out.error[i];
-            let r = out.robust[i] + out.emotional[i];
-            a.sum_sq += e * e;
-            a.max = a.max.max(e.abs());
-            a.cycle_sum_sq += e * e;
-            a.cycle_max = a.cycle_max.max(e.abs());
-            a.cycle_max_s = a.cycle_max_s.max(out.sliding[i].abs());
-            a.effort_sq += out.tau[i] * out.tau[i];
-            if let Some(last) = a.last_robust {
-                a.tv += (r - last).abs();
-            }
-            a.last_robust = Some(r);
-            if r != 0.0 {
-                if a.last_sign != 0.0 && r.signum() != a.last_sign {
-                    a.sign_changes += 1;
-                }
-                a.last_sign = r.signum();
-            }
-            if options.keep_robust_series {
-                robust_series[i].push(r);
             }
         }
-        if let Some(pc) = per_cycle
-            && samples.is_multiple_of(pc)
-        {
-            for a in &mut acc {
-                a.cycle_rms.push((a.cycle_sum_sq / pc as f64).sqrt());
-                a.cycle_maxes.push(a.cycle_max);
-                a.cycle_max_sliding.push(a.cycle_max_s);
-                a.cycle_sum_sq = 0.0;
-                a.cycle_max = 0.0;
-                a.cycle_max_s = 0.0;
-            }
-        }
-        let log_now = options.log_every > 0 && k.is_multiple_of(options.log_every as u64);
-        // τ_d at the sample instant, once: the first plant sub-step uses it and the log records
-        // it (a stateful source is never asked twice for one instant).
-        disturbance.torque(t, &mut tau_d);
-        if log_now {
-            log.push(LogRow {
-                time: t,
-                q: q_meas.clone(),
-                q_desired: q_ref.clone(),
-                sliding: out.sliding.clone(),
-                tau: out.tau.clone(),
-                robust: (0..n).map(|i| out.robust[i] + out.emotional[i]).collect(),
-                disturbance: tau_d.clone(),
+        if options.substeps == 0 {
+            return Err(SimError::InvalidParameter {
+                field: "options.substeps".into(),
+                value: 0.0,
+                allowed: "at least 1 plant step per control sample",
             });
         }
-        let u = &out.tau;
-        for sub in 0..options.substeps {
-            if sub > 0 {
-                disturbance.torque(time_of(plant.steps()), &mut tau_d);
-            }
+        let ts = options.control_period();
+        let total_samples = (options.duration / ts).round() as u64;
+        // Times come from the integer step count (t = steps·h), not from an accumulated sum,
+        // so a run resumed from a saved state sees bit-identical reference and disturbance
+        // times. That needs a plant advanced only by steps of this h: refuse one whose clock
+        // disagrees.
+        let step0 = plant.steps();
+        if (plant.time() - step0 as f64 * options.step).abs() > 0.5 * options.step {
+            return Err(SimError::InvalidParameter {
+                field: "plant time".into(),
+                value: plant.time(),
+                allowed: "steps × options.step: a closed loop continues a plant advanced only by fixed steps of its h",
+            });
+        }
+        Ok(Self {
+            options: options.clone(),
+            n,
+            ts,
+            total_samples,
+            per_cycle: options.cycle.map(|c| ((c / ts).round() as u64).max(1)),
+            step0,
+            next_sample: 0,
+            samples: 0,
+            q_ref: vec![0.0; n],
+            qd_ref: vec![0.0; n],
+            qdd_ref: vec![0.0; n],
+            tau_d: vec![0.0; n],
+            tau_net: vec![0.0; n],
+            q_meas: vec![0.0; n],
+            qd_meas: vec![0.0; n],
+            acc: vec![Accumulator::default(); n],
+            log: Vec::new(),
+            robust_series: if options.keep_robust_series {
+                vec![Vec::with_capacity(total_samples as usize); n]
+            } else {
+                Vec::new()
+            },
+            status: RunStatus::Completed,
+        })
+    }
+
+    /// Control samples of the whole run, round(duration / T_s).
+    #[must_use]
+    pub fn total_samples(&self) -> u64 {
+        self.total_samples
+    }
+
+    /// Index of the next control sample (0 before the first).
+    #[must_use]
+    pub fn next_sample(&self) -> u64 {
+        self.next_sample
+    }
+
+    /// Whether the run is over: every sample taken, or the guard stopped it.
+    #[must_use]
+    pub fn is_finished(&self) -> bool {
+        self.next_sample >= self.total_samples || !matches!(self.status, RunStatus::Completed)
+    }
+
+    /// The status so far (`Completed` while running).
+    #[must_use]
+    pub fn status(&self) -> &RunStatus {
+        &self.status
+    }
+
+    /// Time of control sample `k` (s): (step₀ + k·substeps)·h.
+    #[must_use]
+    pub fn sample_time(&self, k: u64) -> f64 {
+        (self.step0 + k * self.options.substeps as u64) as f64 * self.options.step
+    }
+
+    /// Runs up to `count` more control samples (fewer at the end of the run or when the guard
+    /// stops it). The controller sees the measured state and the reference at each control
+    /// sample and its torque is held for `substeps` plant steps; the disturbance enters every
+    /// plant step as τ_net = u − τ_d.
+    pub fn advance(
+        &mut self,
+        plant: &mut Plant<'_>,
+        controller: &mut dyn Controller,
+        reference: &dyn JointReference,
+        disturbance: &mut dyn Disturbance,
+        count: u64,
+    ) -> Result<(), SimError> {
+        let n = self.n;
+        let ts = self.ts;
+        let h = self.options.step;
+        let end = (self.next_sample + count).min(self.total_samples);
+        while self.next_sample < end && matches!(self.status, RunStatus::Completed) {
+            let k = self.next_sample;
+            self.next_sample += 1;
+            let t = self.sample_time(k);
+            reference.sample(t, &mut self.q_ref, &mut self.qd_ref, &mut self.qdd_ref);
+            self.q_meas.copy_from_slice(plant.q());
+            self.qd_meas.copy_from_slice(plant.qd());
+            let input = ControlInput {
+                q: &self.q_meas,
+                qd: &self.qd_meas,
+                q_desired: &self.q_ref,
+                qd_desired: &self.qd_ref,
+                qdd_desired: &self.qdd_ref,
+                sample_time: ts,
+            };
+            let out = match controller.step(&input) {
+                Ok(out) => out,
+                Err(e) => {
+                    // Sizes were checked at creation: what fails now is a non-finite torque.
+                    self.status = RunStatus::Diverged(Divergence {
+                        time: t,
+                        step: plant.steps(),
+                        quantity: format!("controller output ({e})"),
+                        joint: None,
+                        value: f64::NAN,
+                        suggested_step: 0.1 * h,
+                    });
+                    break;
+                }
+            };
+            self.samples += 1;
             for i in 0..n {
-                tau_net[i] = u[i] - tau_d[i];
+                let a = &mut self.acc[i];
+                let e = out.error[i];
+                let r = out.robust[i] + out.emotional[i];
+                a.sum_sq += e * e;
+                a.max = a.max.max(e.abs());
+                a.cycle_sum_sq += e * e;
+                a.cycle_max = a.cycle_max.max(e.abs());
+                a.cycle_max_s = a.cycle_max_s.max(out.sliding[i].abs());
+                a.effort_sq += out.tau[i] * out.tau[i];
+                if let Some(last) = a.last_robust {
+                    a.tv += (r - last).abs();
+                }
+                a.last_robust = Some(r);
+                if r != 0.0 {
+                    if a.last_sign != 0.0 && r.signum() != a.last_sign {
+                        a.sign_changes += 1;
+                    }
+                    a.last_sign = r.signum();
+                }
+                if self.options.keep_robust_series {
+                    self.robust_series[i].push(r);
+                }
             }
-            plant.step(options.integrator, options.step, &tau_net)?;
-            if let Some(d) = options.guard.check(
-                plant.time(),
-                plant.steps(),
-                options.step,
-                plant.q(),
-                plant.qd(),
-                &tau_net,
-            ) {
-                status = RunStatus::Diverged(d);
-                break 'run;
+            if let Some(pc) = self.per_cycle
+                && self.samples.is_multiple_of(pc)
+            {
+                for a in &mut self.acc {
+                    a.cycle_rms.push((a.cycle_sum_sq / pc as f64).sqrt());
+                    a.cycle_maxes.push(a.cycle_max);
+                    a.cycle_max_sliding.push(a.cycle_max_s);
+                    a.cycle_sum_sq = 0.0;
+                    a.cycle_max = 0.0;
+                    a.cycle_max_s = 0.0;
+                }
+            }
+            let log_now =
+                self.options.log_every > 0 && k.is_multiple_of(self.options.log_every as u64);
+            // τ_d at the sample instant, once: the first plant sub-step uses it and the log
+            // records it (a stateful source is never asked twice for one instant).
+            disturbance.torque(t, &mut self.tau_d);
+            if log_now {
+                self.log.push(LogRow {
+                    time: t,
+                    q: self.q_meas.clone(),
+                    q_desired: self.q_ref.clone(),
+                    sliding: out.sliding.clone(),
+                    tau: out.tau.clone(),
+                    robust: (0..n).map(|i| out.robust[i] + out.emotional[i]).collect(),
+                    disturbance: self.tau_d.clone(),
+                });
+            }
+            let u = &out.tau;
+            for sub in 0..self.options.substeps {
+                if sub > 0 {
+                    disturbance.torque(plant.steps() as f64 * h, &mut self.tau_d);
+                }
+                for i in 0..n {
+                    self.tau_net[i] = u[i] - self.tau_d[i];
+                }
+                plant.step(self.options.integrator, h, &self.tau_net)?;
+                if let Some(d) = self.options.guard.check(
+                    plant.time(),
+                    plant.steps(),
+                    h,
+                    plant.q(),
+                    plant.qd(),
+                    &self.tau_net,
+                ) {
+                    self.status = RunStatus::Diverged(d);
+                    break;
+                }
             }
         }
+        Ok(())
     }
-    let duration = samples as f64 * ts;
-    let joints = acc
-        .iter()
-        .enumerate()
-        .map(|(i, a)| {
-            let m = samples.max(1) as f64;
-            JointMetrics {
+
+    /// The disturbance τ_d at the last control sample.
+    #[must_use]
+    pub fn disturbance(&self) -> &[f64] {
+        &self.tau_d
+    }
+
+    /// Per-joint metrics of the samples taken so far.
+    fn joint_metrics(&self) -> Vec<JointMetrics> {
+        let duration = self.samples as f64 * self.ts;
+        let m = self.samples.max(1) as f64;
+        self.acc
+            .iter()
+            .enumerate()
+            .map(|(i, a)| JointMetrics {
                 rms_error: (a.sum_sq / m).sqrt(),
                 max_error: a.max,
                 cycle_rms_error: a.cycle_rms.clone(),
@@ -330,20 +425,43 @@ pub fn run_closed_loop(
                 } else {
                     0.0
                 },
-                robust_power_above_50hz: options
+                robust_power_above_50hz: self
+                    .options
                     .keep_robust_series
-                    .then(|| metrics::power_fraction_above(&robust_series[i], ts, 50.0)),
+                    .then(|| metrics::power_fraction_above(&self.robust_series[i], self.ts, 50.0)),
                 effort_rms: (a.effort_sq / m).sqrt(),
-            }
-        })
-        .collect();
-    Ok(RunReport {
-        status,
-        steps: plant.steps(),
-        samples,
-        time: plant.time(),
-        joints,
-        log,
-        robust_series,
-    })
+            })
+            .collect()
+    }
+
+    /// The report, consuming the loop (the log and the series move into it).
+    #[must_use]
+    pub fn finish(self, plant: &Plant<'_>) -> RunReport {
+        RunReport {
+            status: self.status.clone(),
+            steps: plant.steps(),
+            samples: self.samples,
+            time: plant.time(),
+            joints: self.joint_metrics(),
+            log: self.log,
+            robust_series: self.robust_series,
+        }
+    }
+}
+
+/// Runs the closed loop from the plant's current state for `options.duration`; the time of
+/// plant step k is k·h (the plant's step count carries over saved states). The controller
+/// sees the measured state and the reference at each control sample and its torque is held for
+/// `substeps` plant steps; the disturbance enters every plant step as τ_net = u − τ_d.
+pub fn run_closed_loop(
+    plant: &mut Plant<'_>,
+    controller: &mut dyn Controller,
+    reference: &dyn JointReference,
+    disturbance: &mut dyn Disturbance,
+    options: &LoopOptions,
+) -> Result<RunReport, SimError> {
+    let mut run = ClosedLoop::new(plant, controller.dof(), reference.dof(), options)?;
+    let total = run.total_samples();
+    run.advance(plant, controller, reference, disturbance, total)?;
+    Ok(run.finish(plant))
 }

@@ -37,6 +37,20 @@ pub enum SimError {
     /// A controller rejected its parameters or input.
     #[error(transparent)]
     Control(#[from] modex_control::ControlError),
+    /// The planner rejected an input.
+    #[error(transparent)]
+    Planner(#[from] modex_planner::PlannerError),
+    /// The redundancy resolver rejected an input.
+    #[error(transparent)]
+    Redundancy(#[from] modex_redundancy::RedundancyError),
+    /// A mission cannot be set up as described.
+    #[error("mission `{field}`: {problem}")]
+    InvalidMission {
+        /// The offending setting, e.g. `start` or `plant.disturbance`.
+        field: String,
+        /// What is wrong and what is allowed.
+        problem: String,
+    },
 }
 
 /// Checks that `x` has `n` finite entries.

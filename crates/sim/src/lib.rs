@@ -7,14 +7,21 @@ pub mod e8;
 pub mod error;
 pub mod guard;
 pub mod metrics;
+pub mod mission;
 pub mod monte_carlo;
 pub mod plant;
 pub mod reference;
 
 pub use adaptive::{AdaptiveOptions, AdaptiveReport, AdaptiveStatus, integrate_adaptive};
-pub use closed_loop::{JointMetrics, LogRow, LoopOptions, RunReport, RunStatus, run_closed_loop};
+pub use closed_loop::{
+    ClosedLoop, JointMetrics, LogRow, LoopOptions, RunReport, RunStatus, run_closed_loop,
+};
 pub use disturbance::{CaseStudyDisturbance, Disturbance, NoDisturbance, SingleLinkDisturbance};
 pub use error::SimError;
 pub use guard::{Divergence, DivergenceGuard, preflight_step_check};
+pub use mission::{
+    Mission, MissionEvent, MissionFile, MissionObserver, MissionRun, MissionStep, NoObserver,
+    StepRecorder, Verdict, load_mission_file, run_mission,
+};
 pub use plant::{Integrator, Plant, PlantState};
 pub use reference::{CosineReference, JointReference, SampledReference};

@@ -1,0 +1,370 @@
+//! The mission loop: SPEC check 21 on the E9 pipeline, missions that are not the
+//! dissertation's, the bad endings (goal outside the workspace, start in collision, a diverging
+//! controller) as verdicts, and the streaming and determinism contracts.
+
+// Test helpers abort on a setup error; there is no caller to hand it to.
+#![allow(clippy::unwrap_used)]
+
+use modex_sim::mission::{EventKind, Mission, MissionFile, StepRecorder, parse_mission_file};
+use modex_sim::{NoObserver, run_mission};
+use std::path::{Path, PathBuf};
+
+fn fixtures() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures")
+}
+
+fn case_study_text() -> String {
+    std::fs::read_to_string(fixtures().join("scenarios/case-study.toml")).unwrap()
+}
+
+fn mission_file(text: &str) -> MissionFile {
+    parse_mission_file(text, "test.toml", &fixtures().join("robots")).unwrap()
+}
+
+fn kinematic(text: &str) -> Mission {
+    let f = mission_file(text);
+    f.missions
+        .into_iter()
+        .find(|m| m.control.is_none())
+        .expect("a kinematic mission")
+}
+
+/// The case study's scene with its [mission], [[controller]] and [[plant]] sections cut
+/// (a kinematic mission), plus `extra` appended.
+fn scene_only(extra: &str) -> String {
+    let text = case_study_text();
+    let cut = text.find("\n[mission]").unwrap();
+    format!("{}\n{extra}", &text[..cut])
+}
+
+#[test]
+fn the_case_study_file_holds_the_e9_controllers_and_plants() {
+    use modex_control::{BelbicSmcLawAParams, BelbicSmcLawBParams, ControllerParams, SmcParams};
+    use modex_sim::mission::{DisturbanceModel, Uncertainty};
+    let f = mission_file(&case_study_text());
+    assert_eq!(f.missions.len(), 6, "3 controllers × 2 plants");
+    let params: Vec<&ControllerParams> = f
+        .missions
+        .iter()
+        .step_by(2)
+        .map(|m| &m.control.as_ref().unwrap().params)
+        .collect();
+    assert_eq!(params[0], &ControllerParams::Smc(SmcParams::e9()));
+    assert_eq!(
+        params[1],
+        &ControllerParams::BelbicSmcLawB(BelbicSmcLawBParams::e9())
+    );
+    assert_eq!(
+        params[2],
+        &ControllerParams::BelbicSmcLawA(BelbicSmcLawAParams::e9())
+    );
+    let plants: Vec<_> = f.missions[..2]
+        .iter()
+        .map(|m| m.control.as_ref().unwrap().plant.clone())
+        .collect();
+    assert_eq!(
+        plants[0].uncertainty,
+        Uncertainty::Seeded {
+            fraction: 0.05,
+            seed: 0
+        }
+    );
+    assert_eq!(
+        plants[1].uncertainty,
+        Uncertainty::WorstCase { fraction: 0.05 }
+    );
+    for p in &plants {
+        assert_eq!(
+            p.disturbance,
+            DisturbanceModel::Eq79 {
+                seed: 1,
+                hold: 1e-3
+            }
+        );
+        assert_eq!(p.step, 1e-5);
+    }
+    assert_eq!(f.missions[0].duration, 4.0);
+    assert_eq!(f.missions[0].dt, 1e-3);
+}
+
+/// SPEC check 21 on the E9 pipeline itself: the planner's timed reference (O1 known, sensing
+/// on) resolved with OCA against O2, without OCA, and without O2.
+#[test]
+fn check_21_on_the_e9_pipeline() {
+    let with = run_mission(&kinematic(&scene_only("")), &mut NoObserver).unwrap();
+    let without = run_mission(
+        &kinematic(&scene_only("[mission]\noca = false\n")),
+        &mut NoObserver,
+    )
+    .unwrap();
+    let text = scene_only("");
+    let o2 = text.find("[[obstacles]]\nname = \"O2\"").unwrap();
+    let paper = text.find("\n[paper]").unwrap();
+    let free_text = format!("{}{}", &text[..o2], &text[paper..]);
+    let free = run_mission(&kinematic(&free_text), &mut NoObserver).unwrap();
+    // Clearance to O2: the reference configuration's smallest capsule clearance (O1 acts on
+    // the tool point only, and its clearance is counted separately below).
+    let o2_clearance = |run: &modex_sim::MissionRun| {
+        let o2 = run
+            .metrics
+            .obstacles
+            .iter()
+            .find(|o| o.name == "O2")
+            .unwrap();
+        o2.min_reference_clearance.unwrap()
+    };
+    println!(
+        "with OCA {:?}, without {:?}, free {:?}",
+        with.metrics, without.metrics.min_reference_clearance, free.metrics.final_goal_error
+    );
+    let (c_with, c_without) = (o2_clearance(&with), o2_clearance(&without));
+    assert!(
+        c_with.value > c_without.value,
+        "{c_with:?} vs {c_without:?}"
+    );
+    assert!(c_with.value >= 5e-3, "{c_with:?}");
+    assert!(
+        with.metrics.final_goal_error.0 <= 4e-3,
+        "{:?}",
+        with.metrics.final_goal_error
+    );
+    assert!(
+        free.metrics.final_goal_error.0 <= 2e-3,
+        "{:?}",
+        free.metrics.final_goal_error
+    );
+    assert!(
+        free.metrics.final_goal_error.1 <= 0.015,
+        "{:?}",
+        free.metrics.final_goal_error
+    );
+    for run in [&with, &without, &free] {
+        assert!(run.metrics.worst_rate_excess <= 1e-9);
+        assert!(run.metrics.within_joint_limits);
+        assert_eq!(run.time, 4.0);
+    }
+}
+
+#[test]
+fn case_study_kinematic_mission_reaches_and_streams() {
+    let m = kinematic(&scene_only(""));
+    let mut rec = StepRecorder::every(100);
+    let run = run_mission(&m, &mut rec).unwrap();
+    assert!(run.verdict.reached(), "{}", run.verdict);
+    let steps = rec.finish();
+    assert_eq!(steps.len(), 41, "ticks 0, 100, …, 4000");
+    assert_eq!(run.ticks, 4001);
+    let discovered: Vec<&str> = run
+        .events
+        .iter()
+        .filter_map(|e| match &e.kind {
+            EventKind::ObstacleDiscovered { name, .. } => Some(name.as_str()),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(discovered, ["O1", "O2"]);
+    assert!(
+        run.events.windows(2).all(|w| w[0].time <= w[1].time),
+        "events in time order"
+    );
+    // Deterministic: the same mission twice gives the same run, bit for bit.
+    let again = run_mission(&m, &mut NoObserver).unwrap();
+    assert_eq!(again, run);
+}
+
+#[test]
+fn a_controlled_case_study_tracks_and_reports_the_plant() {
+    let mut f = mission_file(&case_study_text());
+    let mut m = f.missions.remove(0);
+    m.duration = 0.3;
+    let mut rec = StepRecorder::every(50);
+    let run = run_mission(&m, &mut rec).unwrap();
+    assert_eq!(run.controller.as_deref(), Some("smc-sign"));
+    assert_eq!(run.ticks, 301);
+    let tracking = run.metrics.tracking.as_ref().unwrap();
+    assert!(tracking.max_position_error.value.is_finite());
+    assert!(tracking.max_position_error.value < 5e-3, "{tracking:?}");
+    let report = run.closed_loop.as_ref().unwrap();
+    assert!(report.completed());
+    assert_eq!(report.samples, 30_000);
+    assert_eq!(report.robust_series[0].len(), 30_000);
+    let steps = rec.finish();
+    assert!(steps.iter().all(|s| s.q.is_some() && s.tau.is_some()));
+    // Not reached in 0.3 s: the verdict says why, with finite numbers.
+    match &run.verdict {
+        modex_sim::Verdict::NotReached(modex_sim::mission::NotReached::OutOfTime {
+            final_distance,
+            closest_distance,
+            ..
+        }) => assert!(final_distance.is_finite() && closest_distance.is_finite()),
+        v => panic!("{v}"),
+    }
+}
+
+#[test]
+fn the_same_loop_runs_the_joint_reference_as_a_whole_trajectory_would() {
+    // The controller between ticks sees the interpolated reference: the mission's closed loop
+    // equals run_closed_loop on the kinematic mission's sampled reference, bit for bit.
+    use modex_sim::{LoopOptions, Plant, SampledReference, run_closed_loop};
+    let f = mission_file(&case_study_text());
+    let mut controlled = f.missions[0].clone();
+    controlled.duration = 0.05;
+    let mut kin = controlled.clone();
+    kin.control = None;
+    let mut rec = StepRecorder::every(1);
+    run_mission(&kin, &mut rec).unwrap();
+    let steps = rec.finish();
+    let reference = SampledReference::new(
+        1e-3,
+        steps.iter().map(|s| s.q_reference.clone()).collect(),
+        steps.iter().map(|s| s.qd_reference.clone()).collect(),
+        {
+            // q̈ by the one stencil.
+            let last = steps.len() - 1;
+            (0..=last)
+                .map(|k| {
+                    let (a, b, span) =
+                        modex_redundancy::trajectory::acceleration_stencil(k, last).unwrap();
+                    (0..7)
+                        .map(|j| {
+                            (steps[b].qd_reference[j] - steps[a].qd_reference[j])
+                                / (f64::from(span) * 1e-3)
+                        })
+                        .collect()
+                })
+                .collect()
+        },
+    )
+    .unwrap();
+    let c = controlled.control.as_ref().unwrap();
+    let mission = run_mission(&controlled, &mut NoObserver).unwrap();
+    let truth = modex_dynamics::perturb::perturbed_model(
+        &controlled.robot_description,
+        &modex_dynamics::perturb::ParameterFactors::seeded(7, 0.05, 0),
+    )
+    .unwrap();
+    let mut plant = Plant::new(&truth, &controlled.start_q, &[0.0; 7]).unwrap();
+    let mut controller = c.params.build(&controlled.model).unwrap();
+    let mut options = LoopOptions::continuous(0.05);
+    options.keep_robust_series = true;
+    options.log_every = 100;
+    options.guard.max_position = Some(50.0);
+    let mut disturbance = modex_sim::CaseStudyDisturbance::new(1, 1e-3);
+    let whole = run_closed_loop(
+        &mut plant,
+        controller.as_mut(),
+        &reference,
+        &mut disturbance,
+        &options,
+    )
+    .unwrap();
+    assert_eq!(mission.closed_loop.as_ref().unwrap(), &whole);
+}
+
+/// A hyper-4 chain threading a seeded rubble field, start and goal given as poses only.
+#[test]
+fn a_hyper_chain_threads_rubble() {
+    let text = r#"
+name = "hyper-4 rubble"
+robot = "hyper-4"
+duration_s = 6.0
+[start]
+q = [0.0, 0.0, 0.2, 0.0, 0.0, -0.2, 0.0, 0.0, 0.2, 0.0, 0.0, -0.2, 0.0]
+[goal]
+position_mm = [60.0, 20.0, 700.0]
+[planner]
+goal_reached_mm = 5.0
+[rubble]
+seed = 3
+count = 6
+region_min_mm = [-40.0, -40.0, 600.0]
+region_max_mm = [120.0, 80.0, 760.0]
+size_mm = [4.0, 8.0]
+keep_out_mm = 25.0
+"#;
+    let f = parse_mission_file(text, "hyper.toml", Path::new(".")).unwrap();
+    let run = run_mission(&f.missions[0], &mut NoObserver).unwrap();
+    assert!(run.verdict.reached(), "{}", run.verdict);
+    if run.verdict.reached() {
+        assert!(run.metrics.min_clearance.is_none_or(|c| c.value >= 0.0));
+    } else {
+        // Not reached: the reason is stated and its numbers are finite.
+        let json = serde_json::to_string(&run.verdict).unwrap();
+        assert!(!json.contains("null"), "{json}");
+    }
+    let collided = run
+        .events
+        .iter()
+        .any(|e| matches!(e.kind, EventKind::Collision { .. }));
+    assert!(
+        !(collided && run.verdict.reached()),
+        "never reached through a collision"
+    );
+}
+
+#[test]
+fn a_goal_outside_the_workspace_is_a_verdict() {
+    let text = scene_only("");
+    let goal_q = text.find("q = [0.0290").unwrap();
+    let end = goal_q + text[goal_q..].find('\n').unwrap();
+    let text = format!("{}{}", &text[..goal_q], &text[end..]).replace(
+        "position_mm = [40.0, 50.0, 450.0]",
+        "position_mm = [40.0, 50.0, 900.0]",
+    );
+    let run = run_mission(&kinematic(&text), &mut NoObserver).unwrap();
+    match &run.verdict {
+        modex_sim::Verdict::NotReached(modex_sim::mission::NotReached::OutsideWorkspace {
+            distance_from_base,
+            reach,
+        }) => assert!(distance_from_base > reach),
+        v => panic!("{v}"),
+    }
+    assert!(run.metrics.final_goal_error.0.is_finite());
+}
+
+#[test]
+fn a_start_in_collision_is_a_verdict_and_nothing_runs() {
+    // A ball around link 1 at the home configuration, acting on the capsules.
+    let text = scene_only(
+        "\n[[obstacles]]\nname = \"post\"\nshape = \"ball\"\nacts_on = \"link_capsules\"\ncentre_mm = [5.0, 0.0, 100.0]\nradius_mm = 10.0\n",
+    );
+    let run = run_mission(&kinematic(&text), &mut NoObserver).unwrap();
+    match &run.verdict {
+        modex_sim::Verdict::NotReached(modex_sim::mission::NotReached::StartInCollision {
+            obstacle,
+            depth,
+            ..
+        }) => {
+            assert_eq!(obstacle, "post");
+            assert!(*depth > 0.0);
+        }
+        v => panic!("{v}"),
+    }
+    assert_eq!(run.ticks, 0);
+}
+
+#[test]
+fn a_diverging_controller_is_a_verdict() {
+    let mut f = mission_file(&case_study_text());
+    // Law A on the seeded plant (SPEC Q32: it diverges).
+    let mut m = f
+        .missions
+        .drain(..)
+        .find(|m| m.control.as_ref().unwrap().label == "belbic-smc-law-a")
+        .unwrap();
+    m.duration = 2.0;
+    let run = run_mission(&m, &mut NoObserver).unwrap();
+    match &run.verdict {
+        modex_sim::Verdict::NotReached(modex_sim::mission::NotReached::Diverged { divergence }) => {
+            assert!(divergence.time > 0.0 && divergence.time < 2.0)
+        }
+        v => panic!("{v}"),
+    }
+    assert!(
+        run.events
+            .iter()
+            .any(|e| matches!(e.kind, EventKind::Diverged { .. }))
+    );
+    let json = serde_json::to_string(&run).unwrap();
+    assert!(!json.contains("NaN") && !json.contains("inf"), "{json}");
+}
