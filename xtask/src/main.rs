@@ -8,6 +8,7 @@ mod output;
 mod report;
 mod reproduce;
 mod robots;
+mod run;
 mod sweep;
 
 use clap::{Parser, Subcommand};
@@ -40,6 +41,21 @@ enum Command {
         /// A fast smoke run of every experiment (small sample counts; its numbers are not evidence).
         #[arg(long)]
         quick: bool,
+    },
+    /// Run the mission a scenario file describes (sense, re-plan, resolve, control) on its
+    /// robot and scene; writes target/run/<scenario>/ (summary.json, steps.csv, figures, report.md).
+    Run {
+        /// The scenario (mission) file.
+        scenario: PathBuf,
+        /// Output folder (default: <workspace>/target/run/<file stem>, or target/run-quick with --quick).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Cap every mission at 0.5 s (a smoke run; its numbers are not the mission's).
+        #[arg(long)]
+        quick: bool,
+        /// Replace the results of another configuration in the output folder.
+        #[arg(long)]
+        force: bool,
     },
     /// Export a robot as URDF or MJCF.
     Export {
@@ -157,6 +173,7 @@ fn run(cli: Cli) -> Result<(), String> {
                 }
             }
         }
+        Command::Run { .. } => Err("handled in main".into()),
         Command::Sweep { config, shard, out } => sweep::run(
             &config,
             shard.as_deref(),
@@ -181,7 +198,29 @@ fn run(cli: Cli) -> Result<(), String> {
 }
 
 fn main() -> ExitCode {
-    match run(Cli::parse()) {
+    let cli = Cli::parse();
+    if let Command::Run {
+        scenario,
+        out,
+        quick,
+        force,
+    } = &cli.command
+    {
+        // Bad input (an invalid scenario, a folder of another configuration) exits with 2 and
+        // writes nothing; a failure while running exits with 1.
+        return match run::run(scenario, out.as_deref(), *quick, *force) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(run::RunError::Input(e)) => {
+                eprintln!("error: {e}");
+                ExitCode::from(2)
+            }
+            Err(run::RunError::Run(e)) => {
+                eprintln!("error: {e}");
+                ExitCode::FAILURE
+            }
+        };
+    }
+    match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e}");

@@ -106,6 +106,7 @@ impl TaskReference for SampledReference {
 mod tests {
     use super::*;
     use glam::DVec3;
+    use modex_lie::Twist;
 
     #[test]
     fn interpolates_between_samples_and_clamps_outside() {

@@ -37,6 +37,29 @@ pub fn total_variation_rate(u: &[f64], dt: f64) -> f64 {
     tv / ((u.len() - 1) as f64 * dt)
 }
 
+/// Total variation per second of a series sampled every `dt` (sample k at t = k·dt), inside
+/// and outside the window [t0, t1]: (inside, outside). An increment counts where its first
+/// sample lies. SPEC E9 compares the chattering near the collision window with the rest.
+#[must_use]
+pub fn windowed_total_variation_rate(u: &[f64], dt: f64, window: (f64, f64)) -> (f64, f64) {
+    let (mut inside, mut outside, mut n_in, mut n_out) = (0.0, 0.0, 0usize, 0usize);
+    for (k, w) in u.windows(2).enumerate() {
+        let d = (w[1] - w[0]).abs();
+        let t = k as f64 * dt;
+        if t >= window.0 && t <= window.1 {
+            inside += d;
+            n_in += 1;
+        } else {
+            outside += d;
+            n_out += 1;
+        }
+    }
+    (
+        inside / (n_in.max(1) as f64 * dt),
+        outside / (n_out.max(1) as f64 * dt),
+    )
+}
+
 /// Sign changes per second of a signal sampled every `dt` (zeros do not count as a sign).
 #[must_use]
 pub fn sign_changes_per_second(u: &[f64], dt: f64) -> f64 {

@@ -368,3 +368,27 @@ fn a_diverging_controller_is_a_verdict() {
     let json = serde_json::to_string(&run).unwrap();
     assert!(!json.contains("NaN") && !json.contains("inf"), "{json}");
 }
+
+#[test]
+fn per_obstacle_clearances_agree_with_the_smallest_and_with_the_metrics() {
+    let m = kinematic(&scene_only(""));
+    let mut rec = StepRecorder::every(1);
+    let run = run_mission(&m, &mut rec).unwrap();
+    let steps = rec.finish();
+    for s in &steps {
+        let smallest = s
+            .obstacle_clearance
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min);
+        assert_eq!(smallest, s.clearance, "at t = {}", s.time);
+    }
+    for (i, o) in run.metrics.obstacles.iter().enumerate() {
+        let min = steps
+            .iter()
+            .map(|s| s.obstacle_clearance[i])
+            .fold(f64::INFINITY, f64::min);
+        assert_eq!(o.min_clearance.unwrap().value, min, "{}", o.name);
+        assert_eq!(o.min_reference_clearance.unwrap().value, min, "{}", o.name);
+    }
+}

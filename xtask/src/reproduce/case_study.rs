@@ -7,244 +7,29 @@
 use crate::figures::{Panel, Series, panels};
 use crate::output::{workspace_root, write_atomic, write_json};
 use crate::reproduce::{Budget, Claim, Experiment};
-use modex_control::{BelbicSmcLawAParams, BelbicSmcLawBParams, ControllerParams, SmcParams};
-use modex_dynamics::perturb::{ParameterFactors, perturbed_model};
-use modex_kinematics::{Model, tool_pose};
-use modex_lie::{Se3, Twist, so3};
-use modex_planner::reference::TimingOptions;
-use modex_planner::replan::Replanner;
-use modex_planner::scenario::{Scenario, load_scenario};
-use modex_redundancy::{OcaOptions, Resolver, ResolverOptions, TaskSample};
-use modex_sim::{
-    CaseStudyDisturbance, JointReference, LoopOptions, Plant, RunReport, RunStatus,
-    SampledReference, run_closed_loop,
-};
+use modex_sim::mission::{Mission, MissionRun, RecordedStep, StepRecorder};
+use modex_sim::{RunReport, RunStatus, load_mission_file, run_mission};
 use rayon::prelude::*;
 use serde_json::{Value, json};
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// IK / reference rate (s): SPEC E9's 1 kHz.
-pub const DT_IK: f64 = 1e-3;
-/// Plant and control step (s).
-pub const H: f64 = 1e-5;
-/// Seed of the ±5 % parameter draw (SPEC E9: seed 0).
-pub const UNCERTAINTY_SEED: u64 = 0;
-/// Seed of the eq. 79 random factors (SPEC E9: seed 1).
-pub const DISTURBANCE_SEED: u64 = 1;
-/// Relative parameter uncertainty.
-pub const UNCERTAINTY: f64 = 0.05;
 /// The dissertation's "re-calculates quickly" window (s).
 pub const COLLISION_WINDOW: (f64, f64) = (0.2, 0.5);
 /// Replay length of the MuJoCo cross-check (s).
 pub const REPLAY_SECONDS: f64 = 1.0;
 
-/// The joint references from the kinematic pipeline, with what happened along the way.
-struct KinematicRun {
-    reference: SampledReference,
-    /// Desired tool positions at each tick (m).
-    tool_path: Vec<[f64; 3]>,
-    /// Ticks at which the known scene changed (s).
-    replans: Vec<f64>,
-    /// Smallest link clearance along the way (m).
-    min_clearance: f64,
-    /// Largest number of active OCA rows.
-    max_active: usize,
-    /// Main-task error at the end (m, rad).
-    final_error: (f64, f64),
-}
-
-fn kinematic_pipeline(s: &Scenario, duration: f64) -> Result<KinematicRun, String> {
-    let e = |x: &dyn std::fmt::Display| x.to_string();
-    let model = &s.model;
-    let n = model.nq();
-    let mut replanner = Replanner::new(
-        s.world.clone(),
-        s.sensors,
-        &s.planner,
-        &TimingOptions::default(),
-        &s.start.pose,
-        &s.goal.pose,
-    )
-    .map_err(|x| e(&x))?;
-    let mut data = model.create_data();
-    let mut q = s.start.q.clone().unwrap_or_else(|| vec![0.0; n]);
-    let options = ResolverOptions {
-        oca: OcaOptions {
-            enabled: true,
-            surface_of_influence: s.surface_of_influence,
-            ..OcaOptions::default()
-        },
-        ..ResolverOptions::default()
-    };
-    let mut scene = replanner.known_capsule_scene();
-    let mut resolver = Resolver::new(model, &scene, options).map_err(|x| e(&x))?;
-    let ticks = (duration / DT_IK).round() as usize;
-    let (mut qs, mut qds) = (Vec::with_capacity(ticks + 1), Vec::with_capacity(ticks + 1));
-    let mut tool_path = Vec::with_capacity(ticks + 1);
-    let mut replans = Vec::new();
-    let (mut min_clearance, mut max_active) = (f64::INFINITY, 0);
-    let mut q_next = vec![0.0; n];
-    let mut final_error = (f64::NAN, f64::NAN);
-    for k in 0..=ticks {
-        let t = k as f64 * DT_IK;
-        let sensed = replanner
-            .sense_and_replan(model, &mut data, &q, t)
-            .map_err(|x| e(&x))?;
-        if sensed.revealed > 0 {
-            replans.push(t);
-            let known = replanner.known_capsule_scene();
-            if known.obstacles.len() != scene.obstacles.len() {
-                // The resolver is sized for its scene: rebuild it (the new pairs start inactive).
-                scene = known;
-                resolver = Resolver::new(model, &scene, options).map_err(|x| e(&x))?;
-            }
-        }
-        let r = replanner.reference().sample(t);
-        tool_path.push(r.position.to_array());
-        let target = TaskSample {
-            pose: Se3::from_rotation_translation(r.rotation, r.position),
-            velocity: Twist::new(r.velocity, r.angular_velocity),
-        };
-        let outcome = resolver
-            .step(model, &scene, &q, &target, DT_IK)
-            .map_err(|x| e(&x))?;
-        min_clearance = min_clearance.min(outcome.min_clearance);
-        max_active = max_active.max(outcome.active_constraints);
-        final_error = (outcome.position_error, outcome.orientation_error);
-        let qd = resolver.joint_velocity().to_vec();
-        qs.push(q.clone());
-        resolver
-            .bounds()
-            .integrate(&q, &qd, DT_IK, &mut q_next)
-            .map_err(|x| e(&x))?;
-        qds.push(qd);
-        q.copy_from_slice(&q_next);
-    }
-    // q̈ by central differences of q̇ (one-sided at the ends), as SPEC E9 prescribes.
-    let last = qds.len() - 1;
-    let qdds: Vec<Vec<f64>> = (0..=last)
-        .map(|k| {
-            let (a, b, span) = match k {
-                0 => (0, 1.min(last), DT_IK),
-                k if k == last => (last - 1, last, DT_IK),
-                k => (k - 1, k + 1, 2.0 * DT_IK),
-            };
-            (0..n).map(|j| (qds[b][j] - qds[a][j]) / span).collect()
-        })
-        .collect();
-    Ok(KinematicRun {
-        reference: SampledReference::new(DT_IK, qs, qds, qdds).map_err(|x| e(&x))?,
-        tool_path,
-        replans,
-        min_clearance,
-        max_active,
-        final_error,
-    })
-}
-
+/// One controlled mission of the case study.
 struct DynamicRun {
     label: String,
     plant: String,
+    run: MissionRun,
     report: RunReport,
-    /// ‖p_d − p‖ and ‖log(R_d Rᵀ)‖ at each logged sample.
+    /// (t, ‖p_ref − p‖, ∠(R_ref, R)) at every tick: the real tool (true model at q) against
+    /// the reference tool (nominal model at q_ref).
     task_error: Vec<(f64, f64, f64)>,
     /// TV of the robust input per second inside / outside the collision window, per joint.
     tv_window: Vec<(f64, f64)>,
-}
-
-fn controllers() -> Vec<(&'static str, ControllerParams)> {
-    vec![
-        ("smc-sign", ControllerParams::Smc(SmcParams::e9())),
-        (
-            "belbic-smc-law-b",
-            ControllerParams::BelbicSmcLawB(BelbicSmcLawBParams::e9()),
-        ),
-        (
-            "belbic-smc-law-a",
-            ControllerParams::BelbicSmcLawA(BelbicSmcLawAParams::e9()),
-        ),
-    ]
-}
-
-fn track(
-    label: &str,
-    params: &ControllerParams,
-    plant_name: &str,
-    truth: &Model,
-    nominal: &Model,
-    reference: &SampledReference,
-    duration: f64,
-) -> Result<DynamicRun, String> {
-    let e = |x: &dyn std::fmt::Display| x.to_string();
-    let n = nominal.nq();
-    let (mut q0, mut qd0, mut qdd0) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    reference.sample(0.0, &mut q0, &mut qd0, &mut qdd0);
-    // SPEC E9: the plant starts at q_d(0) with zero velocity.
-    let mut plant = Plant::new(truth, &q0, &vec![0.0; n]).map_err(|x| e(&x))?;
-    let mut controller = params.build(nominal).map_err(|x| e(&x))?;
-    let mut options = LoopOptions::continuous(duration);
-    options.log_every = 100;
-    options.keep_robust_series = true;
-    options.guard.max_position = Some(50.0);
-    let mut disturbance = CaseStudyDisturbance::new(DISTURBANCE_SEED, 1e-3);
-    let report = run_closed_loop(
-        &mut plant,
-        controller.as_mut(),
-        reference,
-        &mut disturbance,
-        &options,
-    )
-    .map_err(|x| e(&x))?;
-    // Task-space errors: the real tool (true model at q) against the planned one (nominal
-    // model at q_d).
-    let task_error = report
-        .log
-        .iter()
-        .filter(|row| row.q.iter().all(|v| v.is_finite() && v.abs() < 50.0))
-        .map(|row| {
-            let actual = tool_pose(truth, &row.q)?;
-            let desired = tool_pose(nominal, &row.q_desired)?;
-            Ok((
-                row.time,
-                (desired.translation - actual.translation).length(),
-                so3::angle_between(desired.rotation, actual.rotation),
-            ))
-        })
-        .collect::<Result<Vec<_>, modex_kinematics::KinematicsError>>()
-        .map_err(|x| e(&x))?;
-    let in_window = |k: usize| {
-        let t = k as f64 * H;
-        t >= COLLISION_WINDOW.0 && t <= COLLISION_WINDOW.1
-    };
-    let tv_window = report
-        .robust_series
-        .iter()
-        .map(|s| {
-            let (mut inside, mut outside, mut n_in, mut n_out) = (0.0, 0.0, 0usize, 0usize);
-            for (k, w) in s.windows(2).enumerate() {
-                let d = (w[1] - w[0]).abs();
-                if in_window(k) {
-                    inside += d;
-                    n_in += 1;
-                } else {
-                    outside += d;
-                    n_out += 1;
-                }
-            }
-            (
-                inside / (n_in.max(1) as f64 * H),
-                outside / (n_out.max(1) as f64 * H),
-            )
-        })
-        .collect();
-    Ok(DynamicRun {
-        label: label.into(),
-        plant: plant_name.into(),
-        report,
-        task_error,
-        tv_window,
-    })
 }
 
 fn status_text(r: &RunReport) -> String {
@@ -254,54 +39,121 @@ fn status_text(r: &RunReport) -> String {
     }
 }
 
-/// Runs E9.
+/// A mission with every tick recorded.
+fn recorded(m: &Mission) -> Result<(MissionRun, Vec<RecordedStep>), String> {
+    let mut rec = StepRecorder::every(1);
+    let run = run_mission(m, &mut rec).map_err(|e| e.to_string())?;
+    Ok((run, rec.finish()))
+}
+
+/// Runs E9: the missions of `fixtures/scenarios/case-study.toml` (the kinematic pipeline, then
+/// each controller on each plant), i.e. what `cargo xtask run` on that file runs.
 pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
     let path = workspace_root().join("fixtures/scenarios/case-study.toml");
-    let scenario = load_scenario(&path).map_err(|e| e.to_string())?;
-    let duration = scenario.duration.unwrap_or(4.0);
-    let kin = kinematic_pipeline(&scenario, duration)?;
+    let file = load_mission_file(&path).map_err(|e| e.to_string())?;
+    let scenario = &file.scenario;
+    let first = file
+        .missions
+        .first()
+        .ok_or("case-study.toml describes no mission")?;
+    let duration = first.duration;
+    let h = first
+        .control
+        .as_ref()
+        .map_or(1e-5, |c| c.plant.step * c.plant.substeps as f64);
+    let dt = first.dt;
+    // The kinematic pipeline alone (Fig. 22, re-plans, the IK's own errors).
+    let kinematic = Mission {
+        control: None,
+        ..first.clone()
+    };
+    let (kin, kin_steps) = recorded(&kinematic)?;
     // The closed loop at h = 10 µs dominates the cost: a quick run tracks the first 0.6 s
     // (the collision window included).
     let tracked = budget.pick(duration, 0.6);
-    let nominal = scenario.model.clone();
-    let desc = crate::robots::resolve(&scenario.robot)?;
-    let n = nominal.nq();
-    let seeded = perturbed_model(
-        &desc,
-        &ParameterFactors::seeded(n, UNCERTAINTY, UNCERTAINTY_SEED),
-    )
-    .map_err(|e| e.to_string())?;
-    let worst = perturbed_model(&desc, &ParameterFactors::uniform(n, UNCERTAINTY))
-        .map_err(|e| e.to_string())?;
-    let mut jobs: Vec<(&str, ControllerParams, &str, &Model)> = Vec::new();
-    for (label, params) in controllers() {
-        jobs.push((label, params.clone(), "seeded ±5 %", &seeded));
-        if label != "belbic-smc-law-a" {
-            jobs.push((label, params, "worst case +5 %", &worst));
-        }
-    }
-    let runs: Vec<DynamicRun> = jobs
+    let runs: Vec<DynamicRun> = file
+        .missions
         .par_iter()
-        .map(|(label, params, plant, truth)| {
-            track(
-                label,
-                params,
-                plant,
-                truth,
-                &nominal,
-                &kin.reference,
-                tracked,
-            )
+        .filter(|m| m.control.is_some())
+        .map(|m| -> Result<DynamicRun, String> {
+            let mut m = m.clone();
+            m.duration = tracked;
+            let (run, steps) = recorded(&m)?;
+            let c = m.control.as_ref().ok_or("a controlled mission")?;
+            let report = run
+                .closed_loop
+                .clone()
+                .ok_or("a controlled mission reports its closed loop")?;
+            let task_error = steps
+                .iter()
+                .filter_map(|s| s.tracking_error.map(|e| (s.time, e.0, e.1)))
+                .filter(|e| e.1.is_finite())
+                .collect();
+            let tv_window = report
+                .robust_series
+                .iter()
+                .map(|u| modex_sim::metrics::windowed_total_variation_rate(u, h, COLLISION_WINDOW))
+                .collect();
+            Ok(DynamicRun {
+                label: c.label.clone(),
+                plant: c.plant.label.clone(),
+                run,
+                report,
+                task_error,
+                tv_window,
+            })
         })
         .collect::<Result<_, _>>()?;
+    let n = scenario.model.nq();
     let find = |label: &str, plant: &str| {
         runs.iter()
             .find(|r| r.label == label && r.plant == plant)
             .ok_or_else(|| format!("no run {label} / {plant}"))
     };
-    let smc = find("smc-sign", "seeded ±5 %")?;
-    let law_b = find("belbic-smc-law-b", "seeded ±5 %")?;
-    let law_a = find("belbic-smc-law-a", "seeded ±5 %")?;
+    let seeded_label = "seeded ±5 %";
+    let smc = find("smc-sign", seeded_label)?;
+    let law_b = find("belbic-smc-law-b", seeded_label)?;
+    let law_a = find("belbic-smc-law-a", seeded_label)?;
+    let kin_tool_path: Vec<[f64; 3]> = kin_steps.iter().map(|s| s.reference_position).collect();
+    let replans: Vec<f64> = kin
+        .events
+        .iter()
+        .filter(|e| {
+            matches!(
+                e.kind,
+                modex_sim::mission::EventKind::ObstacleDiscovered { .. }
+            )
+        })
+        .map(|e| e.time)
+        .fold(Vec::new(), |mut v: Vec<f64>, t| {
+            if v.last() != Some(&t) {
+                v.push(t);
+            }
+            v
+        });
+    let kin_min_clearance = kin
+        .metrics
+        .obstacles
+        .iter()
+        .filter(|o| o.acts_on.on_capsules())
+        .filter_map(|o| o.min_reference_clearance.map(|c| c.value))
+        .fold(f64::INFINITY, f64::min);
+    let kin_final_error = kin.metrics.final_main_task_error;
+    let seeded_plant = file
+        .missions
+        .iter()
+        .filter_map(|m| m.control.as_ref())
+        .find(|c| c.plant.label == "seeded ±5 %")
+        .ok_or("case-study.toml has no plant `seeded ±5 %`")?;
+    let (uncertainty, uncertainty_seed) = match seeded_plant.plant.uncertainty {
+        modex_sim::mission::Uncertainty::Seeded { fraction, seed } => (fraction, seed),
+        _ => return Err("the `seeded ±5 %` plant is not a seeded draw".into()),
+    };
+    let disturbance_seed = match seeded_plant.plant.disturbance {
+        modex_sim::mission::DisturbanceModel::Eq79 { seed, .. } => seed,
+        _ => return Err("the `seeded ±5 %` plant has no eq. 79 disturbance".into()),
+    };
+    let kin_max_active = kin.metrics.max_active_constraints;
 
     // Fig. 22: the planned tool path (the reference the IK followed).
     let mm = |p: &[f64; 3], a: usize, b: usize| (1000.0 * p[a], 1000.0 * p[b]);
@@ -338,7 +190,7 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
             series: vec![
                 Series {
                     label: "planned tool path".into(),
-                    points: kin.tool_path.iter().map(|p| mm(p, a, b)).collect(),
+                    points: kin_tool_path.iter().map(|p| mm(p, a, b)).collect(),
                 },
                 Series {
                     label: "O1 (EE obstacle)".into(),
@@ -436,12 +288,11 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
                 .collect()
         })
         .collect();
-    let (mut q0, mut qd0, mut qdd0) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    kin.reference.sample(0.0, &mut q0, &mut qd0, &mut qdd0);
+    let q0 = &first.start_q;
     write_json(
         &dir.join("mujoco_replay_input.json"),
         &json!({
-            "robot": scenario.robot, "hold_s": DT_IK, "step_s": 1e-4, "integrator": "rk4",
+            "robot": scenario.robot, "hold_s": dt, "step_s": 1e-4, "integrator": "rk4",
             "q0": q0, "qd0": vec![0.0; n], "tau": replay_rows,
             "note": "net joint torques u - tau_d of the case-study BELBIC-SMC law B run (seeded plant), held for 1 ms each; replayed open loop on the nominal model",
         }),
@@ -476,13 +327,10 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
     // The claim holds when both runs complete, neither error goes to zero, and the tool sits
     // inside the 4 mm sphere about the goal with that error remaining.
     let both_completed = smc.report.completed() && law_b.report.completed();
-    let goal_err = |r: &DynamicRun| -> Result<f64, String> {
-        let last = r.report.log.last().ok_or("empty log")?;
-        let actual = tool_pose(&seeded, &last.q).map_err(|e| e.to_string())?;
-        Ok((actual.translation - scenario.goal.pose.translation).length())
-    };
-    let smc_goal = goal_err(smc)?;
-    let lb_goal = goal_err(law_b)?;
+    // The real tool (true model at the plant's final q) to the goal.
+    let goal_err = |r: &DynamicRun| r.run.metrics.final_goal_error.0;
+    let smc_goal = goal_err(smc);
+    let lb_goal = goal_err(law_b);
     let no_convergence = both_completed
         && smc_p >= 1e-4
         && lb_p >= 1e-4
@@ -498,11 +346,12 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
                 "not reproduced"
             },
             format!(
-                "final tool error (true model vs reference) SMC {:.3} mm / {:.4} rad, BELBIC-SMC law B {:.3} mm / {:.4} rad (seeded ±5 % plant, eq. 79 disturbances, seed {DISTURBANCE_SEED}); law A: {}",
+                "final tool error (true model vs reference) SMC {:.3} mm / {:.4} rad, BELBIC-SMC law B {:.3} mm / {:.4} rad (seeded ±5 % plant, eq. 79 disturbances, seed {}); law A: {}",
                 1000.0 * smc_p,
                 smc_r,
                 1000.0 * lb_p,
                 lb_r,
+                disturbance_seed,
                 status_text(&law_a.report)
             ),
         ),
@@ -538,23 +387,23 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
                 1000.0 * lb_goal,
                 1000.0 * scenario.goal_reached,
                 smc_goal <= scenario.goal_reached && lb_goal <= scenario.goal_reached,
-                1000.0 * kin.final_error.0,
-                kin.final_error.1
+                1000.0 * kin_final_error.0,
+                kin_final_error.1
             ),
         ),
         Claim::new(
             "E9-replan",
             "the robot re-plans when its sensors reveal obstacles",
-            if kin.replans.is_empty() {
+            if replans.is_empty() {
                 "not reproduced"
             } else {
                 "reproduced"
             },
             format!(
                 "the known scene changed at t = {} s (10 mm link sensors); OCA rows active at most {} at a time; smallest link clearance {:.2} mm",
-                fmt(&kin.replans),
-                kin.max_active,
-                1000.0 * kin.min_clearance
+                fmt(&replans),
+                kin_max_active,
+                1000.0 * kin_min_clearance
             ),
         ),
     ];
@@ -564,15 +413,17 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
             "completed": r.report.completed(),
             "final_position_error_m": final_err(r).0, "final_orientation_error_rad": final_err(r).1,
             "max_position_error_m": r.task_error.iter().map(|e| e.1).fold(0.0, f64::max),
+            "verdict": r.run.verdict.to_string(), "reached": r.run.verdict.reached(),
             "joints": r.report.joints.iter().map(|m| json!({"rms_error": m.rms_error, "max_error": m.max_error, "robust_tv_rate": m.robust_tv_rate, "robust_sign_changes_rate": m.robust_sign_changes_rate, "robust_power_above_50hz": m.robust_power_above_50hz, "effort_rms": m.effort_rms})).collect::<Vec<Value>>(),
             "tv_inside_outside_window": r.tv_window,
         })
     };
     let summary = json!({
         "experiment": "case-study",
-        "seed": {"uncertainty": UNCERTAINTY_SEED, "disturbance": DISTURBANCE_SEED},
-        "settings": {"h": H, "ik_rate_hz": 1.0 / DT_IK, "duration_s": duration, "tracked_s": tracked, "uncertainty": UNCERTAINTY, "collision_window_s": COLLISION_WINDOW},
-        "kinematic": {"replans_s": kin.replans, "min_link_clearance_m": kin.min_clearance, "max_active_oca_rows": kin.max_active, "final_main_task_error": {"position_m": kin.final_error.0, "orientation_rad": kin.final_error.1}},
+        "seed": {"uncertainty": uncertainty_seed, "disturbance": disturbance_seed},
+        "scenario": "fixtures/scenarios/case-study.toml",
+        "settings": {"h": h, "ik_rate_hz": 1.0 / dt, "duration_s": duration, "tracked_s": tracked, "uncertainty": uncertainty, "collision_window_s": COLLISION_WINDOW},
+        "kinematic": {"replans_s": replans, "min_link_clearance_m": kin_min_clearance, "max_active_oca_rows": kin_max_active, "final_main_task_error": {"position_m": kin_final_error.0, "orientation_rad": kin_final_error.1}, "verdict": kin.verdict.to_string()},
         "runs": runs.iter().map(run_json).collect::<Vec<_>>(),
         "claims": claims.iter().map(Claim::to_json).collect::<Vec<_>>(),
     });
@@ -590,8 +441,8 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
     write_atomic(&dir.join("task_errors.csv"), csv.as_bytes())?;
     let mut md = format!(
         "# E9 — the 7-DOF case study\n\nPlanner + sensing + OCA-IK at 1 kHz ({} re-plans, smallest link clearance {:.2} mm), then tracking at h = 1e-5 s on ±5 % plants with the eq. 79 disturbances.\n\n| controller | plant | status | final error (mm, rad) | TV(u_robust)/s (sum) |\n|---|---|---|---|---|\n",
-        kin.replans.len(),
-        1000.0 * kin.min_clearance
+        replans.len(),
+        1000.0 * kin_min_clearance
     );
     for r in &runs {
         let (p, a) = final_err(r);

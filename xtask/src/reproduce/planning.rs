@@ -17,12 +17,13 @@ use modex_planner::metrics::{
 use modex_planner::rrt::{CapsuleChecker, tip_positions};
 use modex_planner::{
     FieldEvaluation, PathSample, Plan, PlanStatus, PlannerOptions, PotentialField, Reference,
-    Replanner, RrtOptions, Scenario, TimingOptions, load_scenario, plan, reference_of, rrt_connect,
+    RrtOptions, Scenario, TimingOptions, load_scenario, plan, reference_of, rrt_connect,
 };
 use modex_redundancy::{
-    JointTrajectory, OcaOptions, Resolver, ResolverOptions, SampledReference, StepRecord,
-    TaskSample, resolve,
+    JointTrajectory, OcaOptions, ResolverOptions, SampledReference, StepRecord, TaskSample, resolve,
 };
+use modex_sim::mission::{EventKind, Mission, StepRecorder};
+use modex_sim::{load_mission_file, run_mission};
 use serde_json::{Value, json};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -432,73 +433,37 @@ fn native_reference(path: &[PathSample], duration: f64) -> Result<SampledReferen
     .map_err(err)
 }
 
-/// The closed loop the case study runs, without dynamics: every 1 ms the range sensors read
-/// the link capsules at the current q, the re-planner re-plans when an obstacle is read for the
-/// first time, and the resolver (OCA on the capsule obstacles) follows its current reference.
-fn sensing_run(s: &Scenario, timing: &TimingOptions, duration: f64) -> Result<IkRun, String> {
+/// The kinematic mission of the case study (the mission loop of `modex-sim`, as `cargo xtask
+/// run` runs it): every 1 ms the range sensors read the link capsules at the current q, the
+/// re-planner re-plans when an obstacle is read for the first time, and the resolver (OCA on
+/// the capsule obstacles known so far) follows its current reference.
+fn mission_ik_run(s: &Scenario, mission: &Mission) -> Result<IkRun, String> {
     let model = &s.model;
-    let mut replanner = Replanner::new(
-        s.world.clone(),
-        s.sensors,
-        &s.planner,
-        timing,
-        &s.start.pose,
-        &s.goal.pose,
-    )
-    .map_err(err)?;
-    // The OCA sees the capsule obstacles from the start: a row is active only at d_c ≤ R_o ≤
-    // the sensor range, i.e. only for pairs the sensors read at that tick.
-    let scene = s.world.capsule_scene();
-    let mut resolver = Resolver::new(model, &scene, resolver_options(s, true)).map_err(err)?;
-    let mut data = model.create_data();
-    let mut q = s.start.q.clone().ok_or("the case study needs start.q")?;
-    let mut q_next = vec![0.0; q.len()];
-    let steps = (duration / IK_DT).round() as usize;
-    let (mut qs, mut qds, mut records, mut replans) =
-        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    let o1_index = s.world.scene.obstacles.iter().position(|o| o.name == "O1");
-    let mut capsule_o1: Option<f64> = None;
-    for k in 0..=steps {
-        let t = k as f64 * IK_DT;
-        let outcome = replanner
-            .sense_and_replan(model, &mut data, &q, t)
-            .map_err(err)?;
-        if outcome.replanned {
-            replans.push(t);
-        }
-        for r in replanner.readings() {
-            if Some(r.obstacle) == o1_index {
-                capsule_o1 = Some(capsule_o1.map_or(r.distance, |d: f64| d.min(r.distance)));
-            }
-        }
-        let r = replanner.reference().sample(t);
-        let sample = TaskSample {
-            pose: Se3::from_rotation_translation(r.rotation, r.position),
-            velocity: Twist::new(r.velocity, r.angular_velocity),
-        };
-        let o = *resolver
-            .step(model, &scene, &q, &sample, IK_DT)
-            .map_err(err)?;
-        records.push(StepRecord {
-            t,
-            position_error: o.position_error,
-            orientation_error: o.orientation_error,
-            active_constraints: o.active_constraints,
-            min_clearance: o.min_clearance,
-            clamped_joints: o.limits.clamped,
-            velocity_scale: o.limits.velocity_scale,
-        });
-        qs.extend_from_slice(&q);
-        qds.extend_from_slice(resolver.joint_velocity());
-        if k < steps {
-            resolver
-                .bounds()
-                .integrate(&q, resolver.joint_velocity(), IK_DT, &mut q_next)
-                .map_err(err)?;
-            std::mem::swap(&mut q, &mut q_next);
-        }
-    }
-    let mut run = ik_run(
+    let mut rec = StepRecorder::every(1);
+    let run = run_mission(mission, &mut rec).map_err(err)?;
+    let steps = rec.finish();
+    // Link clearance: to the obstacles the capsules avoid (O1 acts on the tool point, Q45).
+    let capsule_obstacles: Vec<usize> = (0..s.world.scene.obstacles.len())
+        .filter(|&i| s.world.acts_on[i].on_capsules())
+        .collect();
+    let records: Vec<StepRecord> = steps
+        .iter()
+        .map(|x| StepRecord {
+            t: x.time,
+            position_error: x.main_task_error.0,
+            orientation_error: x.main_task_error.1,
+            active_constraints: x.active_constraints,
+            min_clearance: capsule_obstacles
+                .iter()
+                .map(|&i| x.obstacle_clearance[i])
+                .fold(f64::INFINITY, f64::min),
+            clamped_joints: x.clamped_joints,
+            velocity_scale: x.velocity_scale,
+        })
+        .collect();
+    let qs: Vec<f64> = steps.iter().flat_map(|x| x.q_reference.clone()).collect();
+    let qds: Vec<f64> = steps.iter().flat_map(|x| x.qd_reference.clone()).collect();
+    let mut ik = ik_run(
         model,
         &s.goal.pose,
         RunKind {
@@ -511,17 +476,44 @@ fn sensing_run(s: &Scenario, timing: &TimingOptions, duration: f64) -> Result<Ik
         &qs,
         &qds,
     )?;
-    run.revealed = s
-        .world
-        .scene
+    ik.revealed = run
+        .metrics
         .obstacles
         .iter()
-        .enumerate()
-        .map(|(i, o)| (o.name.clone(), replanner.known().revealed_at(i)))
+        .map(|o| (o.name.clone(), o.discovered_at))
         .collect();
-    run.replans = replans;
-    run.capsule_o1 = capsule_o1;
-    Ok(run)
+    ik.replans = run
+        .events
+        .iter()
+        .filter(|e| matches!(e.kind, EventKind::ObstacleDiscovered { .. }))
+        .map(|e| e.time)
+        .fold(Vec::new(), |mut v: Vec<f64>, t| {
+            if v.last() != Some(&t) {
+                v.push(t);
+            }
+            v
+        });
+    // What the capsule sensors read of O1 (within their range), the Q45 simplification.
+    if let Some(o1) = s.world.scene.obstacles.iter().position(|o| o.name == "O1") {
+        let scene = modex_kinematics::Scene {
+            obstacles: vec![s.world.scene.obstacles[o1].clone()],
+        };
+        let mut data = model.create_data();
+        let mut closest: Option<f64> = None;
+        for x in &steps {
+            modex_kinematics::forward_kinematics(model, &mut data, &x.q_reference).map_err(err)?;
+            for c in 0..model.capsules.len() {
+                let d = modex_kinematics::scene::link_obstacle_distance(model, &data, &scene, c, 0)
+                    .map_err(err)?
+                    .distance;
+                if d <= s.sensors.range() {
+                    closest = Some(closest.map_or(d, |m: f64| m.min(d)));
+                }
+            }
+        }
+        ik.capsule_o1 = closest;
+    }
+    Ok(ik)
 }
 
 // ---------------------------------------------------------------------------------------
@@ -812,7 +804,16 @@ fn fig22(path: &Path, f: &Fig22) -> Result<(), String> {
 pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
     let rrt_trials = budget.pick(RRT_TRIALS, 2);
     let root = workspace_root();
-    let s = load_scenario(&root.join("fixtures/scenarios/case-study.toml")).map_err(err)?;
+    let file = load_mission_file(&root.join("fixtures/scenarios/case-study.toml")).map_err(err)?;
+    let mission = file
+        .missions
+        .first()
+        .map(|m| Mission {
+            control: None,
+            ..m.clone()
+        })
+        .ok_or("case-study.toml describes no mission")?;
+    let s = &file.scenario;
     let duration = s.duration.unwrap_or(4.0);
     let o1 = s
         .world
@@ -975,11 +976,11 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
     let free = Scene::default();
     let mut ik = Vec::new();
     for (kind, reference) in [("timed", &timed_ref), ("native", &native_ref)] {
-        ik.push(trajectory_run(&s, &free, reference, kind, true)?);
-        ik.push(trajectory_run(&s, &o2_scene, reference, kind, true)?);
-        ik.push(trajectory_run(&s, &o2_scene, reference, kind, false)?);
+        ik.push(trajectory_run(s, &free, reference, kind, true)?);
+        ik.push(trajectory_run(s, &o2_scene, reference, kind, true)?);
+        ik.push(trajectory_run(s, &o2_scene, reference, kind, false)?);
     }
-    ik.push(sensing_run(&s, &timing, duration)?);
+    ik.push(mission_ik_run(s, &mission)?);
 
     // 4. The baselines.
     let (rows, trials_csv) = baselines(&root, rrt_trials)?;

@@ -237,6 +237,11 @@ pub struct MissionStep<'a> {
     /// Smallest clearance of the reference configuration to the true scene (m; +∞ without
     /// obstacles).
     pub reference_clearance: f64,
+    /// The reference configuration's clearance to each obstacle of the world (file order; the
+    /// capsules' for obstacles acting on them, the tool point's otherwise).
+    pub reference_obstacle_clearance: &'a [f64],
+    /// The executed configuration's clearance to each obstacle of the world.
+    pub obstacle_clearance: &'a [f64],
     /// The plant, when a controller runs.
     pub plant: Option<PlantSnapshot<'a>>,
     /// Smallest clearance of the executed configuration to the true scene (m).
@@ -617,8 +622,12 @@ pub struct RecordedStep {
     pub active_constraints: usize,
     /// Velocity scale (≥ 1).
     pub velocity_scale: f64,
+    /// Joints clamped at a position limit.
+    pub clamped_joints: usize,
     /// Executed clearance to the true scene (m).
     pub clearance: f64,
+    /// Executed clearance to each obstacle of the world (m).
+    pub obstacle_clearance: Vec<f64>,
     /// Executed tool–goal distance (m).
     pub goal_distance: f64,
     /// Executed tool against the reference tool, controlled missions (m, rad).
@@ -644,7 +653,9 @@ impl RecordedStep {
             tau: step.plant.map(|p| p.tau.to_vec()),
             active_constraints: step.active_constraints,
             velocity_scale: step.velocity_scale,
+            clamped_joints: step.clamped_joints,
             clearance: step.clearance,
+            obstacle_clearance: step.obstacle_clearance.to_vec(),
             goal_distance: step.goal_distance,
             tracking_error: step.plant.map(|p| {
                 (

@@ -133,6 +133,8 @@ struct Kinematic<'m> {
     records: [Option<TickRecord>; super::window::ROWS],
     /// Per obstacle, the reference configuration's smallest clearance so far.
     reference_min: Vec<Option<Extremum>>,
+    /// Per tick of the ring, the reference configuration's clearance to each obstacle.
+    reference_obstacles: Vec<f64>,
     next_tick: usize,
     last_tick: usize,
 }
@@ -200,6 +202,10 @@ impl<'m> Kinematic<'m> {
             clearance: Clearance::new(mission, model),
             records: [None; super::window::ROWS],
             reference_min: vec![None; mission.world.scene.obstacles.len()],
+            reference_obstacles: vec![
+                f64::INFINITY;
+                super::window::ROWS * mission.world.scene.obstacles.len()
+            ],
             next_tick: 0,
             last_tick,
         })
@@ -325,6 +331,9 @@ impl<'m> Kinematic<'m> {
         {
             lower(slot, d, t);
         }
+        let count = self.clearance.per_obstacle.len();
+        let r = (k % super::window::ROWS) * count;
+        self.reference_obstacles[r..r + count].copy_from_slice(&self.clearance.per_obstacle);
         window.set(k, &self.q, self.resolver.joint_velocity());
         self.records[k % super::window::ROWS] = Some(TickRecord {
             reference: target,
@@ -371,6 +380,13 @@ impl<'m> Kinematic<'m> {
             }
         }
         Ok(())
+    }
+
+    /// The reference configuration's clearance to each obstacle at tick `k` (in the ring).
+    fn obstacle_clearance(&self, k: usize) -> &[f64] {
+        let count = self.clearance.per_obstacle.len();
+        let r = (k % super::window::ROWS) * count;
+        &self.reference_obstacles[r..r + count]
     }
 
     fn record(&self, k: usize) -> Result<TickRecord, SimError> {
@@ -546,7 +562,7 @@ pub fn run_mission(
             options.step = c.plant.step;
             options.substeps = c.plant.substeps;
             options.integrator = c.plant.integrator;
-            options.guard = c.plant.guard.clone();
+            options.guard = c.plant.guard;
             options.keep_robust_series = c.keep_robust_series;
             options.log_every = c.log_every;
             let ratio = m.dt / options.control_period();
@@ -754,6 +770,11 @@ pub fn run_mission(
             velocity_scale: rec.velocity_scale,
             clamped_joints: rec.clamped,
             reference_clearance: rec.reference_clearance,
+            reference_obstacle_clearance: kin.obstacle_clearance(k),
+            obstacle_clearance: match controlled.as_ref() {
+                Some(_) => &executed_clearance.per_obstacle,
+                None => kin.obstacle_clearance(k),
+            },
             plant: plant_view,
             clearance: reading.value,
             goal_distance,
