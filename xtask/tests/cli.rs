@@ -291,3 +291,92 @@ fn reproduce_case_study_runs_the_whole_pipeline() {
     .expect("JSON");
     assert_eq!(replay["tau"].as_array().expect("rows").len(), 1000);
 }
+
+/// A file's text.
+fn text(path: &std::path::Path) -> String {
+    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+fn example_mission() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../fixtures/missions/rubble-arm.toml")
+}
+
+#[test]
+fn run_writes_a_mission_and_keeps_other_configurations() {
+    let out = common::fresh_dir("run-rubble");
+    let run = |scenario: &std::path::Path, out: &std::path::Path| {
+        xtask()
+            .arg("run")
+            .arg(scenario)
+            .args(["--quick", "--out"])
+            .arg(out)
+            .output()
+            .unwrap()
+    };
+    let o = run(&example_mission(), &out);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary: serde_json::Value = serde_json::from_str(&text(&out.join("summary.json"))).unwrap();
+    assert_eq!(summary["budget"], "quick");
+    assert_eq!(summary["robot"], "arms/three-module-arm.toml");
+    let hash = summary["config_hash"].as_str().unwrap().to_string();
+    let runs = summary["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 1);
+    let r = &runs[0];
+    assert!(r["verdict"]["verdict"].is_string(), "{r}");
+    assert!(!r["verdict_text"].as_str().unwrap().is_empty());
+    let folder = out.join(r["folder"].as_str().unwrap());
+    let csv = text(&folder.join("steps.csv"));
+    let ticks = r["ticks"].as_u64().unwrap();
+    assert_eq!(csv.lines().count() as u64, ticks + 1, "a header and one row per tick");
+    assert!(!csv.contains("NaN") && !csv.contains(",nan"), "no NaN passed off as data");
+    for f in ["tool_path.svg", "clearance.svg", "errors.svg", "joint_rates.svg"] {
+        assert!(folder.join(f).is_file(), "{f}");
+    }
+    assert!(out.join("report.md").is_file());
+    // The same configuration again: allowed, same hash.
+    let again = run(&example_mission(), &out);
+    assert!(again.status.success(), "{}", String::from_utf8_lossy(&again.stderr));
+    // Another configuration into the same folder: refused with exit code 2, nothing touched.
+    let other = tmp("other-mission.toml");
+    std::fs::write(
+        &other,
+        text(&example_mission()).replace("seed = 11", "seed = 12"),
+    )
+    .unwrap();
+    std::fs::create_dir_all(other.parent().unwrap().join("arms")).unwrap();
+    std::fs::copy(
+        example_mission().parent().unwrap().join("arms/three-module-arm.toml"),
+        other.parent().unwrap().join("arms/three-module-arm.toml"),
+    )
+    .unwrap();
+    let before = text(&out.join("summary.json"));
+    let refused = run(&other, &out);
+    assert_eq!(refused.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("another configuration"));
+    assert_eq!(text(&out.join("summary.json")), before);
+    assert!(before.contains(&hash));
+}
+
+#[test]
+fn run_refuses_a_bad_scenario_with_its_location_and_writes_nothing() {
+    let bad = tmp("bad-mission.toml");
+    std::fs::write(
+        &bad,
+        text(&example_mission()).replace("switching_gain = [", "switching_gain = [-"),
+    )
+    .unwrap();
+    std::fs::create_dir_all(bad.parent().unwrap().join("arms")).unwrap();
+    std::fs::copy(
+        example_mission().parent().unwrap().join("arms/three-module-arm.toml"),
+        bad.parent().unwrap().join("arms/three-module-arm.toml"),
+    )
+    .unwrap();
+    let out = tmp("bad-mission-out");
+    let _ = std::fs::remove_dir_all(&out);
+    let o = xtask().arg("run").arg(&bad).arg("--out").arg(&out).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("bad-mission.toml:"), "{err}");
+    assert!(err.contains("controller[0].switching_gain[0]"), "{err}");
+    assert!(!out.exists(), "nothing is written for a bad scenario");
+}

@@ -1,6 +1,9 @@
 //! Closed-loop cost: one step on the 7-DOF robot (SMC with the nominal-model terms, then one
 //! semi-implicit Euler plant step) — compare with MuJoCo's `mj_step` through
-//! `cargo xtask bench --vs mujoco` — and a whole E8 run (750 000 steps; target ≤ 1 s).
+//! `cargo xtask bench --vs mujoco` — a whole E8 run (750 000 steps; target ≤ 1 s), and the
+//! mission loop: the 4 s case study kinematic (4001 ticks of sense + field + resolver; target
+//! ≤ 20 ms), the same with 5 obstacles, and with SMC on the ±5 % plant (400 000 plant steps;
+//! target ≤ 1 s). Per-tick costs are the totals over 4001.
 #![allow(clippy::unwrap_used)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -49,5 +52,50 @@ fn bench_e8(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_step, bench_e8);
+fn case_study() -> modex_sim::MissionFile {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures/scenarios/case-study.toml");
+    modex_sim::load_mission_file(&path).unwrap()
+}
+
+fn bench_mission(c: &mut Criterion) {
+    let file = case_study();
+    let controlled = file.missions[0].clone();
+    let kinematic = modex_sim::Mission {
+        control: None,
+        ..controlled.clone()
+    };
+    // Three more balls acting on the capsules beside the path (5 obstacles in all).
+    let mut five = kinematic.clone();
+    for (k, centre) in [[60.0, -40.0, 300.0], [-50.0, 40.0, 250.0], [-30.0, -60.0, 380.0]]
+        .iter()
+        .enumerate()
+    {
+        let o = modex_kinematics::Obstacle::ball(
+            format!("extra-{k}"),
+            glam::DVec3::from_array(*centre) * 1e-3,
+            8e-3,
+        )
+        .unwrap();
+        five.world.scene.obstacles.push(o);
+        five.world.acts_on.push(modex_planner::ActsOn::LinkCapsules);
+    }
+    let mut group = c.benchmark_group("mission");
+    group.sample_size(20);
+    group.bench_function("case_study_kinematic_4s_7dof", |b| {
+        b.iter(|| modex_sim::run_mission(black_box(&kinematic), &mut modex_sim::NoObserver).unwrap())
+    });
+    group.bench_function("kinematic_4s_7dof_5_obstacles", |b| {
+        b.iter(|| modex_sim::run_mission(black_box(&five), &mut modex_sim::NoObserver).unwrap())
+    });
+    group.sample_size(10);
+    group.bench_function("case_study_smc_plant_4s_400k_steps", |b| {
+        b.iter(|| {
+            modex_sim::run_mission(black_box(&controlled), &mut modex_sim::NoObserver).unwrap()
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench_step, bench_e8, bench_mission);
 criterion_main!(benches);
