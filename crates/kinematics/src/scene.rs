@@ -1,4 +1,11 @@
 //! Obstacles and link–obstacle distances (critical points and normals, SPEC §2.6), via parry.
+//!
+//! Triangle meshes ([`ObstacleShape::TriMesh`]) are the one non-convex shape. A mesh that is
+//! closed and consistently oriented (every edge shared by exactly two triangles that traverse it
+//! in opposite directions) is a solid: parry's pseudo-normals tell inside from outside, and
+//! distances are signed. An open mesh (a terrain scan, a single wall) has no inside: its
+//! distances are unsigned, and a link crossing it is at axis distance 0. Loaders and obstacle
+//! builders for meshes and point clouds are in [`crate::scene_data`].
 
 use crate::error::KinematicsError;
 use crate::fk::body_point;
@@ -6,11 +13,19 @@ use crate::model::{Data, LinkCapsule, Model};
 use glam::{DQuat, DVec3};
 use modex_lie::Se3;
 use parry3d_f64::math::Pose;
+use parry3d_f64::query::Ray;
 use parry3d_f64::query::{self, ClosestPoints};
-use parry3d_f64::shape::{Ball, Capsule, ConvexPolyhedron, Cuboid, Segment, Shape, SharedShape};
+use parry3d_f64::shape::{
+    Ball, Capsule, ConvexPolyhedron, Cuboid, Segment, Shape, SharedShape, TriMesh, TriMeshFlags,
+};
 use serde::{Deserialize, Serialize};
+use std::collections::HashMap;
 
-/// The geometry of a convex obstacle, in its own frame.
+/// The most triangles a mesh obstacle may have (the file loaders apply the same cap), so a
+/// corrupt size field fails with a message instead of exhausting memory.
+pub const MAX_MESH_TRIANGLES: usize = 10_000_000;
+
+/// The geometry of an obstacle, in its own frame.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "shape", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ObstacleShape {
@@ -38,6 +53,15 @@ pub enum ObstacleShape {
         /// The points.
         points: Vec<[f64; 3]>,
     },
+    /// A triangle mesh (m); solid with signed distances when closed and consistently oriented
+    /// (counter-clockwise seen from outside), an unsigned surface otherwise (see the module
+    /// documentation). Zero-area triangles are left out of the collider.
+    TriMesh {
+        /// Vertex positions (m).
+        vertices: Vec<[f64; 3]>,
+        /// Vertex indices of each triangle.
+        indices: Vec<[u32; 3]>,
+    },
 }
 
 /// A static convex obstacle placed in the world.
@@ -51,6 +75,8 @@ pub struct Obstacle {
     pub world_from_obstacle: Se3,
     collider: SharedShape,
     pose: Pose,
+    /// Whether the collider is a closed oriented mesh (signed distances through pseudo-normals).
+    solid_mesh: bool,
 }
 
 impl std::fmt::Debug for Obstacle {
@@ -86,6 +112,7 @@ impl Obstacle {
                 Err(bad(format!("{what} must be finite and > 0 m, got {x:?}")))
             }
         };
+        let mut solid_mesh = false;
         let collider = match &shape {
             ObstacleShape::Ball { radius } => {
                 pos(*radius, "radius")?;
@@ -107,6 +134,11 @@ impl Obstacle {
                     DVec3::from_array(*b),
                     *radius,
                 ))
+            }
+            ObstacleShape::TriMesh { vertices, indices } => {
+                let (mesh, solid) = build_trimesh(vertices, indices).map_err(bad)?;
+                solid_mesh = solid;
+                SharedShape::new(mesh)
             }
             ObstacleShape::ConvexHull { points } => {
                 if points.len() < 4 || !points.iter().flatten().all(|x| x.is_finite()) {
@@ -134,7 +166,15 @@ impl Obstacle {
             world_from_obstacle,
             collider,
             pose,
+            solid_mesh,
         })
+    }
+
+    /// Whether this is a closed, consistently oriented triangle mesh, whose distances are signed
+    /// (an open mesh's are unsigned; every other shape is a convex solid).
+    #[must_use]
+    pub fn is_solid_mesh(&self) -> bool {
+        self.solid_mesh
     }
 
     /// A ball obstacle centred at `centre`.
@@ -162,8 +202,121 @@ impl Obstacle {
     pub fn distance_to_point(&self, x: DVec3) -> (f64, DVec3) {
         let proj = self.collider.project_point(&self.pose, x, false);
         let d = (proj.point - x).length();
-        (if proj.is_inside { -d } else { d }, proj.point)
+        // An open mesh has no inside, whatever side of a triangle the point is on.
+        let open_mesh = matches!(self.shape, ObstacleShape::TriMesh { .. }) && !self.solid_mesh;
+        (
+            if proj.is_inside && !open_mesh { -d } else { d },
+            proj.point,
+        )
     }
+}
+
+/// The parry mesh of an obstacle, and whether it is closed and consistently oriented.
+///
+/// Exactly equal vertices are welded first, so a triangle soup (as STL stores it) is recognised as
+/// closed; zero-area triangles are dropped because their normals (and so the pseudo-normals of
+/// their neighbours) are undefined.
+fn build_trimesh(vertices: &[[f64; 3]], indices: &[[u32; 3]]) -> Result<(TriMesh, bool), String> {
+    if indices.is_empty() {
+        return Err("a triangle mesh needs at least one triangle, got none".into());
+    }
+    if indices.len() > MAX_MESH_TRIANGLES {
+        return Err(format!(
+            "{} triangles is more than the limit of {MAX_MESH_TRIANGLES}",
+            indices.len()
+        ));
+    }
+    if vertices.len() > 3 * MAX_MESH_TRIANGLES {
+        return Err(format!(
+            "{} vertices is more than the limit of {}",
+            vertices.len(),
+            3 * MAX_MESH_TRIANGLES
+        ));
+    }
+    if let Some(i) = vertices
+        .iter()
+        .position(|v| !v.iter().all(|x| x.is_finite()))
+    {
+        return Err(format!("vertex {i} = {:?} is not finite", vertices[i]));
+    }
+    for (t, tri) in indices.iter().enumerate() {
+        if let Some(&i) = tri.iter().find(|&&i| i as usize >= vertices.len()) {
+            return Err(format!(
+                "triangle {t} refers to vertex {i}, but there are {} vertices",
+                vertices.len()
+            ));
+        }
+    }
+    let (welded, map) = weld(vertices);
+    let pts: Vec<DVec3> = welded.iter().map(|p| DVec3::from_array(*p)).collect();
+    let kept: Vec<[u32; 3]> = indices
+        .iter()
+        .map(|t| t.map(|i| map[i as usize]))
+        .filter(|t| triangle_has_area(&pts, *t))
+        .collect();
+    if kept.is_empty() {
+        return Err(format!(
+            "all {} triangles have zero area (degenerate mesh)",
+            indices.len()
+        ));
+    }
+    let solid = is_closed_oriented(&kept);
+    let flags = if solid {
+        TriMeshFlags::ORIENTED
+    } else {
+        TriMeshFlags::empty()
+    };
+    let mesh = TriMesh::with_flags(pts, kept, flags)
+        .map_err(|e| format!("parry rejected the mesh: {e}"))?;
+    Ok((mesh, solid))
+}
+
+/// Merges bit-identical vertices (−0 and +0 count as equal); returns the unique vertices and the
+/// new index of every input vertex.
+pub(crate) fn weld(vertices: &[[f64; 3]]) -> (Vec<[f64; 3]>, Vec<u32>) {
+    let mut seen: HashMap<[u64; 3], u32> = HashMap::with_capacity(vertices.len());
+    let mut unique = Vec::with_capacity(vertices.len());
+    let map = vertices
+        .iter()
+        .map(|v| {
+            let v = v.map(|x| x + 0.0);
+            *seen.entry(v.map(f64::to_bits)).or_insert_with(|| {
+                unique.push(v);
+                // Callers cap the vertex count far below u32::MAX.
+                (unique.len() - 1) as u32
+            })
+        })
+        .collect();
+    (unique, map)
+}
+
+/// Whether a triangle has a non-zero area relative to its size (relative tolerance 1e-12).
+pub(crate) fn triangle_has_area(pts: &[DVec3], [i, j, k]: [u32; 3]) -> bool {
+    if i == j || j == k || i == k {
+        return false;
+    }
+    let (a, b, c) = (pts[i as usize], pts[j as usize], pts[k as usize]);
+    let (e1, e2) = (b - a, c - a);
+    let scale = e1.length_squared().max(e2.length_squared());
+    let area2 = e1.cross(e2).length();
+    area2 > 1e-12 * scale && area2.is_finite()
+}
+
+/// Whether every directed edge occurs exactly once and its reverse exactly once: the mesh is
+/// closed, edge-manifold and consistently oriented, the condition for pseudo-normals to separate
+/// inside from outside.
+pub(crate) fn is_closed_oriented(indices: &[[u32; 3]]) -> bool {
+    let mut edges: HashMap<(u32, u32), u32> = HashMap::with_capacity(3 * indices.len());
+    for t in indices {
+        for e in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
+            let n = edges.entry(e).or_insert(0);
+            *n += 1;
+            if *n > 1 {
+                return false;
+            }
+        }
+    }
+    edges.keys().all(|&(u, v)| edges.get(&(v, u)) == Some(&1))
 }
 
 /// Whether the points are not all coplanar (relative tolerance 1e-9 of their extent).
@@ -376,6 +529,9 @@ pub fn link_obstacle_distance_from_segment(
             normal,
         });
     }
+    if let ObstacleShape::TriMesh { .. } = obstacle.shape {
+        return Ok(mesh_distance(obstacle, k, o, (a, b), radius));
+    }
     let seg = Segment::new(a, b);
     let unsupported = |_| KinematicsError::InvalidObstacle {
         name: obstacle.name.clone(),
@@ -429,6 +585,140 @@ pub fn link_obstacle_distance_from_segment(
         point_obstacle: xo,
         normal,
     })
+}
+
+/// Signed distance from a world point to a mesh obstacle's surface, with the surface point.
+fn mesh_point_distance(obstacle: &Obstacle, x: DVec3) -> (f64, DVec3) {
+    let proj = obstacle.collider.project_point(&obstacle.pose, x, false);
+    let d = (proj.point - x).length();
+    let inside = obstacle.solid_mesh && proj.is_inside;
+    (if inside { -d } else { d }, proj.point)
+}
+
+/// Tolerance (m) of the penetration depth of a link axis inside a solid mesh.
+const MESH_DEPTH_TOLERANCE: f64 = 1e-5;
+/// Cap on signed-distance evaluations in one penetration search.
+const MESH_DEPTH_MAX_EVALUATIONS: usize = 4096;
+
+/// Link–mesh distance: the minimum over the axis segment of the mesh's signed distance, as the
+/// closed forms of balls and capsules define it. Outside, that is parry's segment–mesh closest
+/// pair (exact). An axis inside a solid mesh (crossing it or wholly within) has no closest pair,
+/// so the deepest axis point is found by Lipschitz branch and bound (the signed distance changes
+/// at most 1 m per m along the axis), to [`MESH_DEPTH_TOLERANCE`].
+fn mesh_distance(
+    obstacle: &Obstacle,
+    k: usize,
+    o: usize,
+    (a, b): (DVec3, DVec3),
+    radius: f64,
+) -> LinkDistance {
+    let seg = Segment::new(a, b);
+    let result = |xc: DVec3, xo: DVec3, axis_distance: f64, fallback: DVec3| {
+        let diff = xc - xo;
+        let len = diff.length();
+        let normal = if len > 1e-12 {
+            if axis_distance >= 0.0 {
+                diff / len
+            } else {
+                -diff / len
+            }
+        } else {
+            fallback
+        };
+        LinkDistance {
+            capsule: k,
+            obstacle: o,
+            distance: axis_distance - radius,
+            point_link: xc,
+            point_obstacle: xo,
+            normal,
+        }
+    };
+    let cp = query::closest_points(
+        &Pose::IDENTITY,
+        &seg,
+        &obstacle.pose,
+        obstacle.collider(),
+        f64::MAX,
+    );
+    if let Ok(ClosestPoints::WithinMargin(p1, p2)) = cp {
+        let (s, _) = mesh_point_distance(obstacle, p1);
+        if s >= 0.0 {
+            let fallback = (p1 - obstacle.world_from_obstacle.translation)
+                .try_normalize()
+                .unwrap_or(DVec3::Z);
+            return result(p1, p2, (p1 - p2).length(), fallback);
+        }
+    }
+    if !obstacle.solid_mesh {
+        // An open surface crossed by the axis: distance 0 at the crossing.
+        let dir = b - a;
+        let hit = obstacle.collider.cast_ray_and_get_normal(
+            &obstacle.pose,
+            &Ray::new(a, dir),
+            1.0,
+            false,
+        );
+        let (x, n) = match hit {
+            Some(h) => {
+                let n = if h.normal.dot(dir) > 0.0 {
+                    -h.normal
+                } else {
+                    h.normal
+                };
+                (a + dir * h.time_of_impact, n)
+            }
+            None => (a, DVec3::Z),
+        };
+        let n = n.try_normalize().unwrap_or(DVec3::Z);
+        return result(x, x, 0.0, n);
+    }
+    let (t, s, xo) = deepest_axis_point(obstacle, a, b);
+    let xc = a + (b - a) * t;
+    let fallback = (xc - obstacle.world_from_obstacle.translation)
+        .try_normalize()
+        .unwrap_or(DVec3::Z);
+    result(xc, xo, s, fallback)
+}
+
+/// The parameter t ∈ [0, 1] minimising the signed distance along a–b, its value and surface point.
+fn deepest_axis_point(obstacle: &Obstacle, a: DVec3, b: DVec3) -> (f64, f64, DVec3) {
+    let length = (b - a).length();
+    let eval = |t: f64| mesh_point_distance(obstacle, a + (b - a) * t);
+    let (s0, x0) = eval(0.0);
+    let (s1, x1) = eval(1.0);
+    let mut best = if s1 < s0 {
+        (1.0, s1, x1)
+    } else {
+        (0.0, s0, x0)
+    };
+    if length == 0.0 {
+        return best;
+    }
+    let mut evaluations = 2;
+    // Intervals (t0, s0, t1, s1); a lower bound on s over one is (s0 + s1 − L·(t1 − t0)) / 2.
+    let mut stack = vec![(0.0, s0, 1.0, s1)];
+    while let Some((t0, s0, t1, s1)) = stack.pop() {
+        let bound = 0.5 * (s0 + s1 - length * (t1 - t0));
+        if bound >= best.1 - MESH_DEPTH_TOLERANCE || evaluations >= MESH_DEPTH_MAX_EVALUATIONS {
+            continue;
+        }
+        let tm = 0.5 * (t0 + t1);
+        let (sm, xm) = eval(tm);
+        evaluations += 1;
+        if sm < best.1 {
+            best = (tm, sm, xm);
+        }
+        // Depth first into the half with the lower end, so `best` tightens early.
+        if s0 < s1 {
+            stack.push((tm, sm, t1, s1));
+            stack.push((t0, s0, tm, sm));
+        } else {
+            stack.push((t0, s0, tm, sm));
+            stack.push((tm, sm, t1, s1));
+        }
+    }
+    best
 }
 
 /// Every (capsule, obstacle) distance, capsule-major, into `out` (cleared first; reuse it to

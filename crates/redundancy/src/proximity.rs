@@ -28,6 +28,7 @@ fn bounding_radius(shape: &ObstacleShape) -> f64 {
         ObstacleShape::Cuboid { half_extents } => norm(half_extents),
         ObstacleShape::Capsule { a, b, radius } => norm(a).max(norm(b)) + radius,
         ObstacleShape::ConvexHull { points } => points.iter().map(norm).fold(0.0, f64::max),
+        ObstacleShape::TriMesh { vertices, .. } => vertices.iter().map(norm).fold(0.0, f64::max),
     }
 }
 
