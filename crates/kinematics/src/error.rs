@@ -48,6 +48,9 @@ pub enum KinematicsError {
     /// A robot file could not be read or is invalid.
     #[error(transparent)]
     RobotFile(#[from] Box<crate::robot_file::RobotFileError>),
+    /// A mesh or point cloud file could not be read or is malformed.
+    #[error(transparent)]
+    SceneFile(#[from] Box<crate::scene_data::SceneFileError>),
     /// A scene description is invalid.
     #[error("obstacle `{name}`: {problem}")]
     InvalidObstacle {

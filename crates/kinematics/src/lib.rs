@@ -10,6 +10,7 @@ pub mod model;
 pub mod module;
 pub mod robot_file;
 pub mod scene;
+pub mod scene_data;
 mod simd;
 #[cfg(feature = "proptest-support")]
 pub mod strategies;
@@ -22,6 +23,10 @@ pub use model::{Data, Joint, JointLimits, JointMotion, LinkCapsule, Model};
 pub use module::{Axis, JointKind, Module, RobotDescription};
 pub use robot_file::{LoadedRobot, load_robot_file, named_robot, parse_robot_str, to_robot_toml};
 pub use scene::{LinkDistance, Obstacle, ObstacleShape, Scene};
+pub use scene_data::{
+    LengthUnit, MeshRepresentation, PointCloud, SceneFileError, TriangleMesh, cloud_obstacles,
+    load_mesh, load_point_cloud, mesh_obstacles,
+};
 
 /// The dissertation's 7-DOF robot (SPEC §1.4 defaults), built.
 #[must_use]
