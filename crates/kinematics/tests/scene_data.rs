@@ -547,3 +547,33 @@ impl std::fmt::Display for Stats {
         )
     }
 }
+
+#[test]
+fn representations_and_units_read_from_toml() {
+    #[derive(serde::Deserialize)]
+    struct Keys {
+        unit: LengthUnit,
+        mesh: MeshRepresentation,
+    }
+    let k: Keys = toml::from_str(
+        "unit = \"mm\"\nmesh = { representation = \"convex_decomposition\", resolution = 32 }",
+    )
+    .unwrap();
+    assert_eq!(k.unit, LengthUnit::Millimetre);
+    assert_eq!(
+        k.mesh,
+        MeshRepresentation::ConvexDecomposition(DecompositionParams {
+            resolution: 32,
+            ..Default::default()
+        })
+    );
+    let k: Keys = toml::from_str("unit = \"m\"\nmesh = { representation = \"tri_mesh\" }").unwrap();
+    assert_eq!(k.mesh, MeshRepresentation::TriMesh);
+    let bad = "unit = \"m\"\nmesh = { representation = \"tri_mesh\", resolution = 3 }";
+    assert!(toml::from_str::<Keys>(bad).is_err());
+    let bad = "unit = \"m\"\nmesh = { representation = \"convex_decomposition\", hulls = 3 }";
+    assert!(toml::from_str::<Keys>(bad).is_err());
+    assert!(
+        toml::from_str::<Keys>("unit = \"cm\"\nmesh = { representation = \"tri_mesh\" }").is_err()
+    );
+}

@@ -35,12 +35,34 @@ impl Default for DecompositionParams {
 
 /// How a triangle mesh becomes obstacles.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "representation", rename_all = "snake_case", deny_unknown_fields)]
+#[serde(
+    tag = "representation",
+    rename_all = "snake_case",
+    from = "RepresentationKeys"
+)]
 pub enum MeshRepresentation {
     /// One [`ObstacleShape::TriMesh`] obstacle: exact; signed distances if the mesh is closed.
     TriMesh,
     /// Several [`ObstacleShape::ConvexHull`] obstacles from V-HACD (`name[k]`).
     ConvexDecomposition(DecompositionParams),
+}
+
+/// What a file may write for a [`MeshRepresentation`]: serde ignores unknown keys beside the tag
+/// of a unit variant even with `deny_unknown_fields`, so `tri_mesh` is read as an empty struct.
+#[derive(Deserialize)]
+#[serde(tag = "representation", rename_all = "snake_case", deny_unknown_fields)]
+enum RepresentationKeys {
+    TriMesh {},
+    ConvexDecomposition(DecompositionParams),
+}
+
+impl From<RepresentationKeys> for MeshRepresentation {
+    fn from(k: RepresentationKeys) -> Self {
+        match k {
+            RepresentationKeys::TriMesh {} => Self::TriMesh,
+            RepresentationKeys::ConvexDecomposition(p) => Self::ConvexDecomposition(p),
+        }
+    }
 }
 
 /// Obstacles for a mesh placed at `world_from_data`: one named `name` for
