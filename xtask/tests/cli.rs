@@ -315,7 +315,8 @@ fn run_writes_a_mission_and_keeps_other_configurations() {
     };
     let o = run(&example_mission(), &out);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let summary: serde_json::Value = serde_json::from_str(&text(&out.join("summary.json"))).unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(&text(&out.join("summary.json"))).unwrap();
     assert_eq!(summary["budget"], "quick");
     assert_eq!(summary["robot"], "arms/three-module-arm.toml");
     let hash = summary["config_hash"].as_str().unwrap().to_string();
@@ -327,15 +328,31 @@ fn run_writes_a_mission_and_keeps_other_configurations() {
     let folder = out.join(r["folder"].as_str().unwrap());
     let csv = text(&folder.join("steps.csv"));
     let ticks = r["ticks"].as_u64().unwrap();
-    assert_eq!(csv.lines().count() as u64, ticks + 1, "a header and one row per tick");
-    assert!(!csv.contains("NaN") && !csv.contains(",nan"), "no NaN passed off as data");
-    for f in ["tool_path.svg", "clearance.svg", "errors.svg", "joint_rates.svg"] {
+    assert_eq!(
+        csv.lines().count() as u64,
+        ticks + 1,
+        "a header and one row per tick"
+    );
+    assert!(
+        !csv.contains("NaN") && !csv.contains(",nan"),
+        "no NaN passed off as data"
+    );
+    for f in [
+        "tool_path.svg",
+        "clearance.svg",
+        "errors.svg",
+        "joint_rates.svg",
+    ] {
         assert!(folder.join(f).is_file(), "{f}");
     }
     assert!(out.join("report.md").is_file());
     // The same configuration again: allowed, same hash.
     let again = run(&example_mission(), &out);
-    assert!(again.status.success(), "{}", String::from_utf8_lossy(&again.stderr));
+    assert!(
+        again.status.success(),
+        "{}",
+        String::from_utf8_lossy(&again.stderr)
+    );
     // Another configuration into the same folder: refused with exit code 2, nothing touched.
     let other = tmp("other-mission.toml");
     std::fs::write(
@@ -345,7 +362,10 @@ fn run_writes_a_mission_and_keeps_other_configurations() {
     .unwrap();
     std::fs::create_dir_all(other.parent().unwrap().join("arms")).unwrap();
     std::fs::copy(
-        example_mission().parent().unwrap().join("arms/three-module-arm.toml"),
+        example_mission()
+            .parent()
+            .unwrap()
+            .join("arms/three-module-arm.toml"),
         other.parent().unwrap().join("arms/three-module-arm.toml"),
     )
     .unwrap();
@@ -367,13 +387,22 @@ fn run_refuses_a_bad_scenario_with_its_location_and_writes_nothing() {
     .unwrap();
     std::fs::create_dir_all(bad.parent().unwrap().join("arms")).unwrap();
     std::fs::copy(
-        example_mission().parent().unwrap().join("arms/three-module-arm.toml"),
+        example_mission()
+            .parent()
+            .unwrap()
+            .join("arms/three-module-arm.toml"),
         bad.parent().unwrap().join("arms/three-module-arm.toml"),
     )
     .unwrap();
     let out = tmp("bad-mission-out");
     let _ = std::fs::remove_dir_all(&out);
-    let o = xtask().arg("run").arg(&bad).arg("--out").arg(&out).output().unwrap();
+    let o = xtask()
+        .arg("run")
+        .arg(&bad)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("bad-mission.toml:"), "{err}");

@@ -200,6 +200,14 @@ impl Obstacle {
     /// closest surface point.
     #[must_use]
     pub fn distance_to_point(&self, x: DVec3) -> (f64, DVec3) {
+        // A ball in closed form: the projection of its centre has no direction (parry's is
+        // not a number there), and the segment distances use the same formula.
+        if let ObstacleShape::Ball { radius } = self.shape {
+            let c = self.world_from_obstacle.translation;
+            let d = x - c;
+            let dir = d.try_normalize().unwrap_or(DVec3::Z);
+            return (d.length() - radius, c + dir * radius);
+        }
         let proj = self.collider.project_point(&self.pose, x, false);
         let d = (proj.point - x).length();
         // An open mesh has no inside, whatever side of a triangle the point is on.

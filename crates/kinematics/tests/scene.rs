@@ -109,3 +109,16 @@ fn invalid_obstacles_are_errors() {
     );
     assert!(e.is_err());
 }
+
+#[test]
+fn a_point_at_a_ball_centre_is_a_radius_deep() {
+    // The projection of the centre has no direction: the distance must still be −r (a start
+    // or waypoint placed there was once accepted as outside, its distance NaN).
+    let c = glam::DVec3::new(0.012, 0.014, 0.418);
+    let ball = modex_kinematics::Obstacle::ball("O1", c, 3e-3).unwrap();
+    let (d, p) = ball.distance_to_point(c);
+    assert_eq!(d, -3e-3);
+    assert!(p.is_finite() && ((p - c).length() - 3e-3).abs() < 1e-15);
+    let (d, _) = ball.distance_to_point(c + glam::DVec3::X * 5e-3);
+    assert!((d - 2e-3).abs() < 1e-15);
+}

@@ -42,6 +42,16 @@
 //! centre_mm = [12.0, 14.0, 418.0] # ball, cuboid (+ half_extents_mm, optional rpy)
 //! radius_mm = 3.0                 # ball, capsule (+ a_mm, b_mm); convex_hull: points_mm
 //!
+//! [[obstacles]]                   # obstacles from data (a scan, a CAD export)
+//! name = "pile"
+//! shape = "mesh"                  # mesh (STL, OBJ) | point_cloud (PLY, XYZ)
+//! file = "../scenes/rubble.stl"   # relative to this file
+//! unit = "mm"                     # the file's unit: m (default) | mm
+//! centre_mm = [0.0, 0.0, 0.0]     # optional pose of the file's frame (+ rpy)
+//! representation = "tri_mesh"     # tri_mesh (default) | convex_decomposition (`pile[k]`,
+//!                                 # + decomposition = { resolution, concavity, max_hulls })
+//!                                 # point_cloud: voxel_mm = 5.0 (a ball per occupied voxel)
+//!
 //! [rubble]                        # optional: `count` random convex obstacles, generated
 //! seed = 7                        # deterministically from the seed (obstacle k draws from
 //! count = 24                      # ChaCha8 stream k)
@@ -68,9 +78,10 @@ use crate::sensing::RangeSensors;
 use crate::world::{ActsOn, World};
 use glam::{DMat3, DVec3};
 use modex_kinematics::scene::link_obstacle_distance;
+use modex_kinematics::scene_data::DecompositionParams;
 use modex_kinematics::{
-    Model, Obstacle, ObstacleShape, RobotDescription, RobotFileWarning, Scene, forward_kinematics,
-    load_robot_file, named_robot, tool_pose,
+    LengthUnit, MeshRepresentation, Model, Obstacle, ObstacleShape, RobotDescription,
+    RobotFileWarning, Scene, forward_kinematics, load_robot_file, named_robot, tool_pose,
 };
 use modex_lie::{Se3, so3};
 use rand::{RngExt, SeedableRng};
@@ -282,6 +293,16 @@ enum ShapeKind {
     Cuboid,
     Capsule,
     ConvexHull,
+    Mesh,
+    PointCloud,
+}
+
+/// How a mesh file becomes obstacles (the file's `representation`).
+#[derive(Clone, Copy, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+enum FileRepresentation {
+    TriMesh,
+    ConvexDecomposition,
 }
 
 #[derive(Deserialize)]
@@ -297,6 +318,11 @@ struct FileObstacle {
     a_mm: Option<Spanned<[f64; 3]>>,
     b_mm: Option<Spanned<[f64; 3]>>,
     points_mm: Option<Spanned<Vec<[f64; 3]>>>,
+    file: Option<Spanned<String>>,
+    unit: Option<LengthUnit>,
+    representation: Option<FileRepresentation>,
+    decomposition: Option<Spanned<DecompositionParams>>,
+    voxel_mm: Option<Spanned<f64>>,
 }
 
 #[derive(Deserialize)]
@@ -511,7 +537,7 @@ fn obstacle(
     ctx: &Ctx,
     i: usize,
     so: &Spanned<FileObstacle>,
-) -> Result<(Obstacle, ActsOn), Located> {
+) -> Result<(Vec<Obstacle>, ActsOn), Located> {
     let o = so.get_ref();
     let key = format!("obstacles[{i}]");
     let name = o.name.get_ref().trim().to_string();
@@ -529,8 +555,24 @@ fn obstacle(
         ShapeKind::Cuboid => (&["centre_mm", "half_extents_mm", "rpy"], "cuboid"),
         ShapeKind::Capsule => (&["a_mm", "b_mm", "radius_mm"], "capsule"),
         ShapeKind::ConvexHull => (&["points_mm"], "convex_hull"),
+        ShapeKind::Mesh => (
+            &[
+                "file",
+                "unit",
+                "centre_mm",
+                "rpy",
+                "representation",
+                "decomposition",
+            ],
+            "mesh",
+        ),
+        ShapeKind::PointCloud => (
+            &["file", "unit", "centre_mm", "rpy", "voxel_mm"],
+            "point_cloud",
+        ),
     };
-    let present: [(&str, Option<Range<usize>>); 7] = [
+    let flag = |present: bool| present.then(|| so.span());
+    let present: [(&str, Option<Range<usize>>); 12] = [
         ("centre_mm", o.centre_mm.as_ref().map(Spanned::span)),
         ("radius_mm", o.radius_mm.as_ref().map(Spanned::span)),
         (
@@ -541,6 +583,20 @@ fn obstacle(
         ("a_mm", o.a_mm.as_ref().map(Spanned::span)),
         ("b_mm", o.b_mm.as_ref().map(Spanned::span)),
         ("points_mm", o.points_mm.as_ref().map(Spanned::span)),
+        ("file", o.file.as_ref().map(Spanned::span)),
+        ("unit", flag(o.unit.is_some())),
+        ("representation", flag(o.representation.is_some())),
+        ("decomposition", o.decomposition.as_ref().map(Spanned::span)),
+        ("voxel_mm", o.voxel_mm.as_ref().map(Spanned::span)),
+    ];
+    // Keys with defaults: a data obstacle's pose (identity), unit (m), representation
+    // (TriMesh), decomposition parameters (parry's).
+    let optional = [
+        "rpy",
+        "centre_mm",
+        "unit",
+        "representation",
+        "decomposition",
     ];
     for (k, span) in &present {
         if let Some(span) = span
@@ -558,7 +614,9 @@ fn obstacle(
         }
     }
     for k in allowed {
-        if *k != "rpy" && present.iter().any(|(n, s)| n == k && s.is_none()) {
+        let optional_here = *k == "rpy"
+            || (matches!(kind, ShapeKind::Mesh | ShapeKind::PointCloud) && optional.contains(k));
+        if !optional_here && present.iter().any(|(n, s)| n == k && s.is_none()) {
             return Err(ctx.error(
                 &so.span(),
                 format!("{key}.{k}"),
@@ -586,7 +644,12 @@ fn obstacle(
             .ok_or_else(|| ctx.error(&so.span(), format!("{key}.{k}"), "", "missing"))?;
         ctx.finite3(v, &format!("{key}.{k}"))
     };
+    if matches!(kind, ShapeKind::Mesh | ShapeKind::PointCloud) {
+        return data_obstacles(ctx, &key, &name, so, kind)
+            .map(|v| (v, o.acts_on.unwrap_or(ActsOn::Both)));
+    }
     let (shape, pose) = match kind {
+        ShapeKind::Mesh | ShapeKind::PointCloud => unreachable!("handled above"),
         ShapeKind::Ball => (
             ObstacleShape::Ball {
                 radius: positive(&o.radius_mm, "radius_mm")?,
@@ -640,7 +703,85 @@ fn obstacle(
     };
     let built = Obstacle::new(name, shape, pose)
         .map_err(|e| ctx.error(&so.span(), key.clone(), "", e.to_string()))?;
-    Ok((built, o.acts_on.unwrap_or(ActsOn::Both)))
+    Ok((vec![built], o.acts_on.unwrap_or(ActsOn::Both)))
+}
+
+/// The obstacles of a `mesh` or `point_cloud` entry: the file (relative to the scenario
+/// file's folder) in its unit, placed at `centre_mm` / `rpy`, as one TriMesh, a convex
+/// decomposition (`name[k]`) or balls on the occupied voxels of the cloud (`name[k]`).
+fn data_obstacles(
+    ctx: &Ctx,
+    key: &str,
+    name: &str,
+    so: &Spanned<FileObstacle>,
+    kind: ShapeKind,
+) -> Result<Vec<Obstacle>, Located> {
+    let o = so.get_ref();
+    let file = o.file.as_ref().ok_or_else(|| {
+        ctx.error(
+            &so.span(),
+            format!("{key}.file"),
+            "",
+            "a data obstacle needs `file`",
+        )
+    })?;
+    let path = Path::new(ctx.file)
+        .parent()
+        .unwrap_or(Path::new(""))
+        .join(file.get_ref());
+    let unit = o.unit.unwrap_or(LengthUnit::Metre);
+    let translation = match &o.centre_mm {
+        Some(c) => ctx.finite3(c, &format!("{key}.centre_mm"))? * 1e-3,
+        None => DVec3::ZERO,
+    };
+    let rotation = match &o.rpy {
+        Some(r) => rpy_matrix(ctx.finite3(r, &format!("{key}.rpy"))?.to_array()),
+        None => DMat3::IDENTITY,
+    };
+    let pose = Se3::from_rotation_translation(rotation, translation);
+    let file_error = |e: modex_kinematics::SceneFileError| {
+        ctx.error(
+            &file.span(),
+            format!("{key}.file"),
+            format!("{:?}", file.get_ref()),
+            e.to_string(),
+        )
+    };
+    let built = match kind {
+        ShapeKind::Mesh => {
+            let mesh = modex_kinematics::load_mesh(&path, unit).map_err(file_error)?;
+            let representation = match o.representation.unwrap_or(FileRepresentation::TriMesh) {
+                FileRepresentation::TriMesh => MeshRepresentation::TriMesh,
+                FileRepresentation::ConvexDecomposition => MeshRepresentation::ConvexDecomposition(
+                    o.decomposition
+                        .as_ref()
+                        .map_or_else(DecompositionParams::default, |d| *d.get_ref()),
+                ),
+            };
+            modex_kinematics::mesh_obstacles(name, &mesh, pose, &representation)
+        }
+        _ => {
+            let cloud = modex_kinematics::load_point_cloud(&path, unit).map_err(file_error)?;
+            let voxel = o.voxel_mm.as_ref().ok_or_else(|| {
+                ctx.error(
+                    &so.span(),
+                    format!("{key}.voxel_mm"),
+                    "",
+                    "a point cloud needs `voxel_mm`",
+                )
+            })?;
+            let voxel = ctx.number(
+                voxel,
+                &format!("{key}.voxel_mm"),
+                0.0,
+                false,
+                f64::INFINITY,
+                "finite and > 0 mm",
+            )? * 1e-3;
+            modex_kinematics::cloud_obstacles(name, &cloud, pose, voxel)
+        }
+    };
+    built.map_err(|e| ctx.error(&so.span(), key.to_string(), "", e.to_string()))
 }
 
 /// Generates the rubble field: obstacle k draws from `ChaCha8Rng::seed_from_u64(seed)` with
@@ -1051,16 +1192,18 @@ pub fn parse_mission_str<M: DeserializeOwned, C: DeserializeOwned, P: Deserializ
     let mut names: HashMap<String, usize> = HashMap::new();
     for (i, o) in raw.obstacles.iter().flatten().enumerate() {
         let (built, role) = obstacle(&ctx, i, o)?;
-        if let Some(first) = names.insert(built.name.clone(), i) {
-            return Err(ctx.error(
-                &o.get_ref().name.span(),
-                format!("obstacles[{i}].name"),
-                format!("{:?}", built.name),
-                format!("obstacle names must be unique; obstacles[{first}] has it already"),
-            ));
+        for b in built {
+            if let Some(first) = names.insert(b.name.clone(), i) {
+                return Err(ctx.error(
+                    &o.get_ref().name.span(),
+                    format!("obstacles[{i}].name"),
+                    format!("{:?}", b.name),
+                    format!("obstacle names must be unique; obstacles[{first}] has it already"),
+                ));
+            }
+            obstacles.push(b);
+            acts_on.push(role);
         }
-        obstacles.push(built);
-        acts_on.push(role);
     }
     let rubble_spec = match &raw.rubble {
         Some(r) => {

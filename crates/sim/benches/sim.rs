@@ -67,9 +67,13 @@ fn bench_mission(c: &mut Criterion) {
     };
     // Three more balls acting on the capsules beside the path (5 obstacles in all).
     let mut five = kinematic.clone();
-    for (k, centre) in [[60.0, -40.0, 300.0], [-50.0, 40.0, 250.0], [-30.0, -60.0, 380.0]]
-        .iter()
-        .enumerate()
+    for (k, centre) in [
+        [60.0, -40.0, 300.0],
+        [-50.0, 40.0, 250.0],
+        [-30.0, -60.0, 380.0],
+    ]
+    .iter()
+    .enumerate()
     {
         let o = modex_kinematics::Obstacle::ball(
             format!("extra-{k}"),
@@ -83,7 +87,9 @@ fn bench_mission(c: &mut Criterion) {
     let mut group = c.benchmark_group("mission");
     group.sample_size(20);
     group.bench_function("case_study_kinematic_4s_7dof", |b| {
-        b.iter(|| modex_sim::run_mission(black_box(&kinematic), &mut modex_sim::NoObserver).unwrap())
+        b.iter(|| {
+            modex_sim::run_mission(black_box(&kinematic), &mut modex_sim::NoObserver).unwrap()
+        })
     });
     group.bench_function("kinematic_4s_7dof_5_obstacles", |b| {
         b.iter(|| modex_sim::run_mission(black_box(&five), &mut modex_sim::NoObserver).unwrap())

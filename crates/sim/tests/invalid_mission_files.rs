@@ -6,8 +6,8 @@
 mod corpus;
 
 use corpus::*;
-use modex_sim::SimError;
 use modex_planner::PlannerError;
+use modex_sim::SimError;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -36,6 +36,10 @@ fn every_invalid_file_is_rejected_by_the_mission_loader_with_a_located_error() {
             }
         }
     }
-    assert!(failing == 0, "{failing} of {} files failed:\n{report}", files.len());
+    assert!(
+        failing == 0,
+        "{failing} of {} files failed:\n{report}",
+        files.len()
+    );
     assert!(mission_cases >= 20, "only {mission_cases} mission cases");
 }

@@ -392,3 +392,82 @@ fn per_obstacle_clearances_agree_with_the_smallest_and_with_the_metrics() {
         assert_eq!(o.min_reference_clearance.unwrap().value, min, "{}", o.name);
     }
 }
+
+/// A scene loaded from the project's rubble mesh and point cloud: reaches its goal or says
+/// why, never through a penetration, every number finite.
+#[test]
+fn a_mission_among_a_mesh_and_a_point_cloud() {
+    let path = fixtures().join("missions/rubble-mesh.toml");
+    let f = modex_sim::load_mission_file(&path).unwrap();
+    let m = &f.missions[0];
+    assert!(
+        m.world.scene.obstacles.len() > 2,
+        "the cloud gives one ball per voxel"
+    );
+    assert!(
+        m.world
+            .scene
+            .obstacles
+            .iter()
+            .any(|o| matches!(o.shape, modex_kinematics::ObstacleShape::TriMesh { .. }))
+    );
+    let run = run_mission(m, &mut NoObserver).unwrap();
+    println!("{} {:?}", run.verdict, run.metrics.min_clearance);
+    let collided = run
+        .events
+        .iter()
+        .any(|e| matches!(e.kind, EventKind::Collision { .. }));
+    assert!(!collided, "{:?}", run.events);
+    assert!(run.verdict.reached(), "{}", run.verdict);
+    let clearance = run.metrics.min_clearance.unwrap();
+    assert!(clearance.value > 0.0 && clearance.value.is_finite());
+    // The mesh came within the surface of influence: the sensors read it and OCA rows acted.
+    let pile = run
+        .metrics
+        .obstacles
+        .iter()
+        .find(|o| o.name == "pile")
+        .unwrap();
+    assert!(pile.discovered_at.is_some(), "{pile:?}");
+    assert!(pile.min_clearance.unwrap().value < m.resolver.oca.surface_of_influence);
+    assert!(run.metrics.active_ticks > 0);
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig { cases: 6, .. Default::default() })]
+
+    /// A random robot file of the property strategies, written to disk and named by path from a
+    /// mission file: the mission reaches its (reachable) goal or says precisely why not; never
+    /// "reached" through a penetration; every number it reports is finite.
+    #[test]
+    fn random_robot_files_run_as_missions(
+        description in modex_kinematics::strategies::robot(3),
+        u_start in proptest::collection::vec(0.3..0.7_f64, 64),
+        u_goal in proptest::collection::vec(0.2..0.8_f64, 64),
+    ) {
+        let model = modex_kinematics::Model::from_description(&description).unwrap();
+        let n = model.nq();
+        let q0 = model.configuration_from_unit(&u_start[..n]);
+        let goal = modex_kinematics::tool_pose(&model, &model.configuration_from_unit(&u_goal[..n])).unwrap();
+        let dir = std::env::temp_dir().join(format!("modex-mission-prop-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("arm.toml"), modex_kinematics::to_robot_toml(&description)).unwrap();
+        let g = goal.translation * 1e3;
+        let far = modex_kinematics::tool_pose(&model, &q0).unwrap().translation * 1e3 + glam::DVec3::splat(2000.0);
+        let text = format!(
+            "name = \"random\"\nrobot = \"arm.toml\"\nduration_s = 2.0\n[start]\nq = {q0:?}\n[goal]\nposition_mm = [{}, {}, {}]\n[[obstacles]]\nname = \"far\"\nshape = \"ball\"\ncentre_mm = [{}, {}, {}]\nradius_mm = 10.0\n",
+            g.x, g.y, g.z, far.x, far.y, far.z
+        );
+        let path = dir.join("mission.toml");
+        std::fs::write(&path, text).unwrap();
+        let f = modex_sim::load_mission_file(&path).unwrap();
+        let run = run_mission(&f.missions[0], &mut NoObserver).unwrap();
+        let collided = run.events.iter().any(|e| matches!(e.kind, EventKind::Collision { .. }));
+        proptest::prop_assert!(!(collided && run.verdict.reached()));
+        proptest::prop_assert!(run.metrics.final_goal_error.0.is_finite());
+        proptest::prop_assert!(run.metrics.min_clearance.is_some_and(|c| c.value.is_finite()));
+        let json = serde_json::to_string(&run.verdict).unwrap();
+        proptest::prop_assert!(!json.contains("null"), "{}", json);
+        proptest::prop_assert!(!run.verdict.to_string().contains("NaN"), "{}", run.verdict);
+    }
+}

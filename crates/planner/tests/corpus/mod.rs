@@ -90,7 +90,8 @@ pub fn check_invalid(
     robots: &Path,
     load: &dyn Fn(&str, &str, &Path) -> Result<String, ScenarioFileError>,
 ) -> Vec<String> {
-    let name = file_name(path);
+    // The path as the file name: data files (meshes, clouds) are found beside the scenario.
+    let name = path.display().to_string();
     let text = match std::fs::read_to_string(path) {
         Ok(t) => t,
         Err(e) => return vec![format!("cannot read: {e}")],
@@ -125,4 +126,3 @@ pub fn check_invalid(
     }
     problems
 }
-
