@@ -143,6 +143,30 @@ fn fft(re: &mut [f64], im: &mut [f64]) {
     }
 }
 
+/// How much of a series' total variation falls near a train of events at t = k·spacing,
+/// k ≥ 1 (e.g. the reversals of a periodic reference): (the share of Σ|u_{i+1} − u_i| whose
+/// first sample lies within ±`window` of an event, the share of time those windows cover).
+/// A chattering controller spreads its variation evenly (share ≈ time share); one that
+/// "strongly adjusts" at the events concentrates it there.
+#[must_use]
+pub fn variation_near_events(u: &[f64], dt: f64, spacing: f64, window: f64) -> (f64, f64) {
+    let near = |t: f64| {
+        let k = (t / spacing).round();
+        k >= 1.0 && (t - k * spacing).abs() <= window
+    };
+    let (mut inside, mut total, mut time_inside) = (0.0, 0.0, 0usize);
+    for (k, w) in u.windows(2).enumerate() {
+        let d = (w[1] - w[0]).abs();
+        total += d;
+        if near(k as f64 * dt) {
+            inside += d;
+            time_inside += 1;
+        }
+    }
+    let share = if total > 0.0 { inside / total } else { 0.0 };
+    (share, time_inside as f64 / u.len().max(1) as f64)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -48,26 +48,6 @@ fn metrics_json(r: &RunReport) -> Value {
     })
 }
 
-/// Share of the robust input's total variation inside ±REVERSAL_WINDOW of the reversals
-/// t = 1.25 k s, and the share of time those windows cover.
-fn reversal_concentration(series: &[f64], ts: f64) -> (f64, f64) {
-    let near = |t: f64| {
-        let k = (t / (0.5 * PERIOD)).round();
-        k >= 1.0 && (t - k * 0.5 * PERIOD).abs() <= REVERSAL_WINDOW
-    };
-    let (mut inside, mut total, mut time_inside) = (0.0, 0.0, 0usize);
-    for (k, w) in series.windows(2).enumerate() {
-        let d = (w[1] - w[0]).abs();
-        total += d;
-        if near(k as f64 * ts) {
-            inside += d;
-            time_inside += 1;
-        }
-    }
-    let share = if total > 0.0 { inside / total } else { 0.0 };
-    (share, time_inside as f64 / series.len().max(1) as f64)
-}
-
 /// Runs E8.
 pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
     let draws = budget.pick(DRAWS, 2);
@@ -244,7 +224,7 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
     let conc: Vec<(f64, f64)> = law_b
         .robust_series
         .iter()
-        .map(|s| reversal_concentration(s, ts))
+        .map(|s| modex_sim::metrics::variation_near_events(s, ts, 0.5 * PERIOD, REVERSAL_WINDOW))
         .collect();
     let c4 = conc.iter().all(|(share, time)| *share > 2.0 * time);
     let verdict = |b: bool| if b { "reproduced" } else { "not reproduced" };

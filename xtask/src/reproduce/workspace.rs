@@ -16,7 +16,6 @@ use modex_kinematics::{Model, RobotDescription, tool_pose};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde_json::{Value, json};
-use std::collections::HashSet;
 use std::f64::consts::PI;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -126,21 +125,6 @@ fn grid(title: &str, occ: &Occupancy) -> GridPanel {
     }
 }
 
-/// IoU of the y–z occupancy and its mirror image y → −y (the "generally symmetric" y–z claim).
-fn mirror_iou_yz(points: &[DVec3], pixel: f64) -> f64 {
-    let key = |p: &DVec3| ((p.y / pixel).floor() as i64, (p.z / pixel).floor() as i64);
-    let a: HashSet<(i64, i64)> = points.iter().map(key).collect();
-    // Cell k covers [k·h, (k+1)·h); its mirror covers (−(k+1)·h, −k·h], i.e. cell −k−1.
-    let b: HashSet<(i64, i64)> = a.iter().map(|&(y, z)| (-y - 1, z)).collect();
-    let inter = a.intersection(&b).count();
-    let union = a.len() + b.len() - inter;
-    if union == 0 {
-        1.0
-    } else {
-        inter as f64 / union as f64
-    }
-}
-
 fn estimate_json(v: &VolumeEstimate) -> Value {
     json!({
         "samples": v.samples, "voxel_m": v.voxel, "volume_cm3": v.volume * 1e6,
@@ -183,7 +167,8 @@ fn arm(name: &str, model: &Model, samples: usize) -> Result<ArmResult, String> {
         volume,
         iou,
         areas,
-        mirror_yz: mirror_iou_yz(&points, IOU_PIXEL),
+        mirror_yz: modex_kinematics::analysis::workspace::mirror_iou_yz(&points, IOU_PIXEL)
+            .map_err(|e| e.to_string())?,
         projections,
     })
 }

@@ -450,6 +450,30 @@ pub fn projection(
     })
 }
 
+/// IoU of the y–z occupancy of `points` (pixels of side `pixel`, m) and its mirror image
+/// y → −y: 1 for a workspace symmetric about the x–z plane (the "generally symmetric" y–z
+/// claim of SPEC E6–E7).
+pub fn mirror_iou_yz(points: &[DVec3], pixel: f64) -> Result<f64, KinematicsError> {
+    if !(pixel.is_finite() && pixel > 0.0) {
+        return Err(KinematicsError::NotFinite {
+            what: "pixel (finite and > 0 m)",
+            index: 0,
+            value: pixel,
+        });
+    }
+    let key = |p: &DVec3| ((p.y / pixel).floor() as i64, (p.z / pixel).floor() as i64);
+    let a: std::collections::HashSet<(i64, i64)> = points.iter().map(key).collect();
+    // Cell k covers [k·h, (k+1)·h); its mirror covers (−(k+1)·h, −k·h], i.e. cell −k−1.
+    let b: std::collections::HashSet<(i64, i64)> = a.iter().map(|&(y, z)| (-y - 1, z)).collect();
+    let inter = a.intersection(&b).count();
+    let union = a.len() + b.len() - inter;
+    Ok(if union == 0 {
+        1.0
+    } else {
+        inter as f64 / union as f64
+    })
+}
+
 /// Axisymmetry metric (SPEC §2.15): IoU |A ∩ B| / |A ∪ B| of the x–y occupancy A of `points`
 /// and the x–y occupancy B of the points rotated about the world z axis by `angle` (rad), on
 /// the common grid of `pixel`-sized cells. 1 for an empty set. Points must be finite; errors
