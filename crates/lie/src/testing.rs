@@ -2,16 +2,23 @@
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// A global allocator that counts the allocations made by the current thread while
 /// [`count_allocations`] runs. Install it in a test binary of its own:
 /// `#[global_allocator] static A: CountingAllocator = CountingAllocator;`.
 pub struct CountingAllocator;
 
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
 thread_local! {
     static ACTIVE: Cell<bool> = const { Cell::new(false) };
+    // Per thread: with one global counter, a test thread counting across another thread's
+    // counted allocation (two tests of one binary run in parallel) saw that one too.
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn note_allocation() {
+    if ACTIVE.with(Cell::get) {
+        ALLOCATIONS.with(|n| n.set(n.get() + 1));
+    }
 }
 
 #[allow(unsafe_code)]
@@ -19,9 +26,7 @@ thread_local! {
 // on the memory handed out.
 unsafe impl GlobalAlloc for CountingAllocator {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if ACTIVE.with(Cell::get) {
-            ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        }
+        note_allocation();
         // SAFETY: the caller's layout is passed on as is.
         unsafe { System.alloc(layout) }
     }
@@ -30,9 +35,7 @@ unsafe impl GlobalAlloc for CountingAllocator {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        if ACTIVE.with(Cell::get) {
-            ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        }
+        note_allocation();
         // SAFETY: as for dealloc.
         unsafe { System.realloc(ptr, layout, new_size) }
     }
@@ -41,9 +44,21 @@ unsafe impl GlobalAlloc for CountingAllocator {
 /// The number of allocations (and reallocations) `f` makes on this thread; meaningful only
 /// when [`CountingAllocator`] is the global allocator.
 pub fn count_allocations<F: FnOnce()>(f: F) -> usize {
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = ALLOCATIONS.with(Cell::get);
     ACTIVE.with(|a| a.set(true));
     f();
     ACTIVE.with(|a| a.set(false));
-    ALLOCATIONS.load(Ordering::SeqCst) - before
+    ALLOCATIONS.with(Cell::get) - before
+}
+
+/// Turns counting on or off for the current thread (for probes that cannot wrap the code in
+/// one closure, e.g. per-callback counts inside a long run); see [`thread_allocations`].
+pub fn set_counting(active: bool) {
+    ACTIVE.with(|a| a.set(active));
+}
+
+/// The allocations this thread made while counting was on, since it started.
+#[must_use]
+pub fn thread_allocations() -> usize {
+    ALLOCATIONS.with(Cell::get)
 }

@@ -7,7 +7,7 @@
 pub enum RedundancyError {
     /// A kinematic input was invalid (sizes, finiteness, indices, obstacles).
     #[error(transparent)]
-    Kinematics(#[from] modex_kinematics::KinematicsError),
+    Kinematics(modex_kinematics::KinematicsError),
     /// An input vector or matrix has the wrong size.
     #[error("{what} has {got} entries, expected {expected}")]
     DimensionMismatch {
@@ -80,4 +80,17 @@ pub enum RedundancyError {
         /// What is wrong and what is allowed.
         problem: String,
     },
+}
+
+impl From<modex_kinematics::KinematicsError> for RedundancyError {
+    /// A bad task reference stays a reference error (the sample type lives in kinematics, the
+    /// concept is the resolver's input); everything else is a kinematics error.
+    fn from(e: modex_kinematics::KinematicsError) -> Self {
+        match e {
+            modex_kinematics::KinematicsError::InvalidReference { problem } => {
+                Self::InvalidReference { problem }
+            }
+            e => Self::Kinematics(e),
+        }
+    }
 }

@@ -115,3 +115,36 @@ fn a_run_is_deterministic_and_resumes_bit_identically() {
     assert_eq!(plant2.state().q, sa.q);
     assert_eq!(plant2.state().qd, sa.qd);
 }
+
+/// SPEC check 44's reference for E8 at h = 1e-5: the total variation of law B's robust input
+/// is below 1e-3 × SMC's on every joint (worst-case +10 % plant, the E8 disturbances).
+#[test]
+fn spec_check_44_law_b_chatters_a_thousand_times_less_than_smc() {
+    let desc = e8_description();
+    let nominal = Model::from_description(&desc).expect("valid");
+    let truth = perturbed_model(&desc, &ParameterFactors::uniform(3, 0.10)).expect("valid");
+    let options = modex_sim::e8::options(false, 0);
+    let tv = |label: &str| -> Vec<f64> {
+        let params = modex_sim::e8::controller_params(label).expect("a known law");
+        let report = modex_sim::e8::simulate(&params, &truth, &nominal, &options).expect("runs");
+        assert!(report.completed(), "{label}: {:?}", report.status);
+        report.joints.iter().map(|m| m.robust_tv_rate).collect()
+    };
+    let (smc, law_b) = (tv("smc-sign"), tv("belbic-smc-law-b"));
+    for j in 0..3 {
+        println!(
+            "joint {}: TV law B {:.3e}/s, SMC {:.3e}/s",
+            j + 1,
+            law_b[j],
+            smc[j]
+        );
+        assert!(smc[j] > 0.0, "SMC's switch must vary");
+        assert!(
+            law_b[j] < 1e-3 * smc[j],
+            "joint {}: {} vs {}",
+            j + 1,
+            law_b[j],
+            smc[j]
+        );
+    }
+}

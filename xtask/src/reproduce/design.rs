@@ -5,7 +5,7 @@
 
 use crate::figures::{GridPanel, Panel, Series, bar_chart, grid_panels, line_plot, panels};
 use crate::output::{write_atomic, write_json};
-use crate::reproduce::{Budget, Claim, Experiment};
+use crate::reproduce::{Budget, Claim, Experiment, verdict};
 use modex_design_opt::design_problem::OBJECTIVES;
 use modex_design_opt::utility::{
     RequirementGrid, UtilityShape, requirement_sensitivity, torque_utility, weight_sensitivity,
@@ -46,6 +46,22 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
     let senses = [Sense::Maximise, Sense::Minimise];
     let front = non_dominated(&points(&closed), &senses).map_err(err)?;
     let default = decide_default(&closed, &utilities).map_err(err)?;
+    // Eq. 3 as printed, Arg max[α1 W + α2 T], on W and T scaled to [0, 1] with α1 = α2 = ½.
+    let (w_top, t_top) = closed.iter().fold((0.0_f64, 0.0_f64), |(w, t), a| {
+        (
+            w.max(a.volume.cubic_metres()),
+            t.max(a.torque.newton_metres()),
+        )
+    });
+    let printed_eq3_best = closed
+        .iter()
+        .map(|a| {
+            let score =
+                0.5 * a.volume.cubic_metres() / w_top + 0.5 * a.torque.newton_metres() / t_top;
+            (score, a.modules)
+        })
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+        .map_or(0, |(_, m)| m);
     let linear = decide_linear(&closed, utilities.k1, utilities.k2).map_err(err)?;
     // The physically computed counterparts (SPEC §2.14 "recommended extra").
     let numeric_config = NumericConfig {
@@ -342,7 +358,7 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
         Claim::new(
             "E1-nondominated",
             "the four alternatives are mutually non-dominated (Fig. 6)",
-            if front.len() == 4 { "reproduced under stated assumptions" } else { "not reproduced" },
+            verdict::under_assumptions_if(front.len() == 4),
             format!(
                 "Reading P with the SPEC §1.4 defaults (L0/L3 = {:.2} > 8(2-√2) = 4.686): non-dominated {:?}; W = ({}) cm³, T = ({}) N·m; numerically W_num = ({}) cm³, T_num = ({}) N·m, non-dominated {:?}",
                 params.length_ratio(),
@@ -357,7 +373,7 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
         Claim::new(
             "E1-argmax",
             "AU is maximal for 2 modules plus the end effector (Fig. 8), the adopted design",
-            if default.best_modules == 2 { "reproduced under stated assumptions" } else { "not reproduced" },
+            verdict::under_assumptions_if(default.best_modules == 2),
             format!(
                 "default (assumed) utilities, W_req = 1500 cm³, T_cap = 4 N·m: AU = ({}), argmax {}; linear min-max utilities: AU = ({}), argmax {}; numeric W/T: argmax {} (default), {} (linear); argmax 2 for K1 in {} (default utilities), {} (linear). The conclusion rests on the unpublished Fig. 7",
                 fmt4(&default.utilities),
@@ -373,8 +389,12 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
         Claim::new(
             "E1-eq3",
             "the design maximises α1 W + α2 T (eq. 3)",
-            "not reproduced",
-            "as printed eq. 3 rewards torque (D2.32); the intended objective maximises W and minimises T, which eqs. 4-5 implement through U2 decreasing".into(),
+            // The printed objective holds if it picks the design the utilities pick.
+            verdict::reproduced_if(printed_eq3_best == default.best_modules),
+            format!(
+                "as printed eq. 3 rewards torque (D2.32): with α1 = α2 = ½ on W and T scaled by their largest values it picks {printed_eq3_best} modules, the utilities (eqs. 4-5, U2 decreasing) {}; the intended objective maximises W and minimises T",
+                default.best_modules
+            ),
         ),
     ];
     let errata = vec![

@@ -4,7 +4,7 @@
 
 use crate::figures::{Series, line_plot};
 use crate::output::{write_atomic, write_json};
-use crate::reproduce::{Budget, Claim, Experiment};
+use crate::reproduce::{Budget, Claim, Experiment, verdict};
 use modex_dynamics::{
     Data, GlobalForm, crba, generalized_gravity, rnea, rnea_without_gravity, static_torque_sweep,
 };
@@ -193,11 +193,7 @@ pub fn run(model: &Model, dir: &Path, budget: Budget) -> Result<Experiment, Stri
         Claim::new(
             "E2-joint3",
             "joint 3 supports the largest static torque of all joints (Fig. 4)",
-            if joint3_largest {
-                "reproduced under stated assumptions"
-            } else {
-                "not reproduced"
-            },
+            verdict::under_assumptions_if(joint3_largest),
             format!(
                 "upright arm, SPEC 1.4 masses, all revolute joints 0 -> 30 deg: |tau3| is the largest revolute torque at every a > 0 (tau3(30 deg) = {:.4} N m); prismatic forces ({:.2} N, {:.2} N) are not comparable",
                 at30.get(2).copied().unwrap_or(f64::NAN),
@@ -208,7 +204,9 @@ pub fn run(model: &Model, dir: &Path, budget: Budget) -> Result<Experiment, Stri
         Claim::new(
             "eq38-39",
             "the global matrix form (eqs. 38-39) gives the equations of motion",
-            "reproduced under stated assumptions",
+            // With the corrections D2.15-D2.18 (the stated assumptions) it must agree with the
+            // recursive algorithms to rounding.
+            verdict::under_assumptions_if(d_tau.max(d_m).max(d_phi).max(d_jt) <= 1e-9),
             format!(
                 "after the corrections D2.15-D2.18: agreement with the recursive algorithms to {:.1e} (tau), {d_m:.1e} (M), {d_phi:.1e} (phi), {d_jt:.1e} (J_t)",
                 d_tau

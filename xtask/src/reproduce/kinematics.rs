@@ -3,7 +3,7 @@
 //! printed entries and twists that are wrong.
 
 use crate::output::{write_atomic, write_json};
-use crate::reproduce::{Budget, Claim, Experiment};
+use crate::reproduce::{Budget, Claim, Experiment, verdict};
 use modex_kinematics::closed_form::{
     corrected_twists, eq11_printed_twists, eq13_entries, eq16_entries, fk_7dof,
     jacobian_space_compact,
@@ -115,11 +115,16 @@ pub fn run(model: &Model, dir: &Path, budget: Budget) -> Result<Experiment, Stri
             })
         })
         .collect();
+    // The printed twists hold if each equals the one that reproduces the closed form.
+    let printed_twists_hold = eq11_printed_twists(&l)
+        .iter()
+        .zip([2usize, 5, 6])
+        .all(|((_, p), i)| (*p - corrected[i]).norm() < 1e-12);
     let claims = vec![
         Claim::new(
             "E3-eq13",
             "eq. 13 (closed-form FK) as printed",
-            if wrong.iter().any(|n| n.starts_with('T')) { "not reproduced" } else { "reproduced" },
+            verdict::reproduced_if(!wrong.iter().any(|n| n.starts_with('T'))),
             format!(
                 "entries T32 and T34 differ from the PoE FK (max |printed - FK| = {:.3e}, {:.3e}); FK - printed T34 = -2 l6 s3 c5 s6 to {:.1e}",
                 entry_err.get("T32").copied().unwrap_or(0.0),
@@ -130,13 +135,13 @@ pub fn run(model: &Model, dir: &Path, budget: Budget) -> Result<Experiment, Stri
         Claim::new(
             "E3-eq16",
             "eq. 16 (spatial Jacobian) as printed",
-            if wrong.iter().any(|n| n.starts_with('J')) { "not reproduced" } else { "reproduced" },
+            verdict::reproduced_if(!wrong.iter().any(|n| n.starts_with('J'))),
             format!("wrong entries: {}", wrong.iter().filter(|n| n.starts_with('J')).cloned().collect::<Vec<_>>().join(", ")),
         ),
         Claim::new(
             "E3-eq11",
             "eq. 11 twists as printed",
-            "not reproduced",
+            verdict::reproduced_if(printed_twists_hold),
             "xi3 and xi6 have the wrong sign of v (axes below the base) and xi6 misses l3; xi7 puts L in v_z; the corrected twists reproduce the printed closed form".to_string(),
         ),
     ];

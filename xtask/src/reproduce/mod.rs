@@ -45,6 +45,32 @@ impl Claim {
     }
 }
 
+/// A claim's verdict, chosen from the evidence that decides it (never written as a literal).
+pub mod verdict {
+    /// The claim holds as stated.
+    pub const REPRODUCED: &str = "reproduced";
+    /// The claim holds under the spec's stated assumptions (the missing data it fills in).
+    pub const UNDER_ASSUMPTIONS: &str = "reproduced under stated assumptions";
+    /// The claim does not hold.
+    pub const NOT_REPRODUCED: &str = "not reproduced";
+
+    /// "reproduced" when `holds`, else "not reproduced".
+    #[must_use]
+    pub fn reproduced_if(holds: bool) -> &'static str {
+        if holds { REPRODUCED } else { NOT_REPRODUCED }
+    }
+
+    /// "reproduced under stated assumptions" when `holds`, else "not reproduced".
+    #[must_use]
+    pub fn under_assumptions_if(holds: bool) -> &'static str {
+        if holds {
+            UNDER_ASSUMPTIONS
+        } else {
+            NOT_REPRODUCED
+        }
+    }
+}
+
 /// How much work the experiments do.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Budget {

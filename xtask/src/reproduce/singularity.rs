@@ -4,7 +4,7 @@
 
 use crate::figures::{Series, line_plot};
 use crate::output::{write_atomic, write_json};
-use crate::reproduce::{Budget, Claim, Experiment};
+use crate::reproduce::{Budget, Claim, Experiment, verdict};
 use modex_kinematics::analysis::singularity::{
     RANK_TOLERANCE, SingularBranch, rank, seven_dof_singular_branch, singular_values,
 };
@@ -476,7 +476,10 @@ pub fn run(model: &Model, dir: &Path, budget: Budget) -> Result<Experiment, Stri
         Claim::new(
             "E4-table2",
             "Table 2 lists the analytical conditions of the kinematic singularities",
-            "not reproduced",
+            // Every instance of every row must be singular, with a value, and explained.
+            verdict::reproduced_if(
+                table_singular_rows == rows_json.len() && undefined.is_empty() && unexplained == 0,
+            ),
             format!(
                 "{} instances of the 12 rows (n ∈ {{0,1}}, both signs, ≠ → π/3 and 0.3): {table_singular_rows} rows singular, all only through θ3 = nπ (S1); rows 11 and 12 are not singular (σ_min = {row11:.3} and {row12:.3} SI); the θ2 conditions are spurious (rank does not depend on θ2); {} printed expressions have no value; {unexplained} instances disagree with S1 ∪ S2",
                 instances.len(),
@@ -486,7 +489,7 @@ pub fn run(model: &Model, dir: &Path, budget: Budget) -> Result<Experiment, Stri
         Claim::new(
             "E4-eq23",
             "a configuration is singular iff rank(JJᵀ) = rank J < 6 (eq. 23)",
-            "reproduced",
+            verdict::reproduced_if(s1_rank5 == random_states && off_set_singular == 0),
             format!(
                 "true but trivially so; the complete set is S1 ∪ S2: θ3 = 0 gives rank 5 in {s1_rank5}/{random_states} random states; off S1 (|θ3| ≥ 0.05) the smallest σ_min is {smallest_off_s1:.4} ({off_set_singular} singular); the S2 instance has σ_min/σ_max = {:.1e} (outside the ±45° limits)",
                 s2[5] / s2[0]
@@ -495,7 +498,7 @@ pub fn run(model: &Model, dir: &Path, budget: Budget) -> Result<Experiment, Stri
         Claim::new(
             "E4-home",
             "the case-study start pose (home) is a regular configuration (implicit in eqs. 17–19)",
-            "not reproduced",
+            verdict::reproduced_if(home[5] > RANK_TOLERANCE * home[0]),
             format!(
                 "home is on S1: σ_min/σ_max = {:.1e}, rank {}; the IK must be damped there",
                 home[5] / home[0],
