@@ -4,7 +4,7 @@
 //! known the first time any link reads it.
 
 use crate::error::PlannerError;
-use modex_kinematics::scene::link_obstacle_distance;
+use modex_kinematics::scene::{capsule_segment, link_obstacle_distance_from_segment};
 use modex_kinematics::{Data, LinkDistance, Model, Scene};
 
 /// The range sensors on every link capsule.
@@ -55,8 +55,10 @@ impl RangeSensors {
     ) -> Result<(), PlannerError> {
         readings.clear();
         for k in 0..model.capsules.len() {
+            // The capsule's axis once, not once per obstacle.
+            let segment = capsule_segment(model, data, k)?;
             for o in 0..scene.obstacles.len() {
-                let d = link_obstacle_distance(model, data, scene, k, o)?;
+                let d = link_obstacle_distance_from_segment(model, scene, k, segment, o)?;
                 if d.distance <= self.range {
                     readings.push(d);
                 }
