@@ -125,12 +125,16 @@ fn fft(re: &mut [f64], im: &mut [f64]) {
             im.swap(i, j);
         }
     }
+    // The twiddles of each stage once (the same expression as per butterfly, so the same
+    // bits): n sin/cos in all instead of n/2 · log₂ n.
+    let mut twiddles: Vec<(f64, f64)> = Vec::with_capacity(n / 2);
     let mut len = 2;
     while len <= n {
         let angle = -2.0 * std::f64::consts::PI / len as f64;
+        twiddles.clear();
+        twiddles.extend((0..len / 2).map(|k| (angle * k as f64).sin_cos()));
         for start in (0..n).step_by(len) {
-            for k in 0..len / 2 {
-                let (s, c) = (angle * k as f64).sin_cos();
+            for (k, &(s, c)) in twiddles.iter().enumerate() {
                 let (a, b) = (start + k, start + k + len / 2);
                 let (tr, ti) = (re[b] * c - im[b] * s, re[b] * s + im[b] * c);
                 re[b] = re[a] - tr;
@@ -186,6 +190,26 @@ mod tests {
         // Two zero crossings per period (k = 500, 1000, 1500 in 2 s, with the exact zeros
         // skipped) ⇒ 1.5 per second over 1.999 s.
         assert!((sign_changes_per_second(&x, dt) - 3.0 / 1.999).abs() < 1e-9);
+    }
+
+    #[test]
+    fn fft_equals_the_direct_dft() {
+        let n = 64;
+        let x: Vec<f64> = (0..n).map(|k| ((k * 37 % 11) as f64 - 5.0) * 0.3).collect();
+        let (mut re, mut im) = (x.clone(), vec![0.0; n]);
+        fft(&mut re, &mut im);
+        for f in 0..n {
+            let (mut dr, mut di) = (0.0, 0.0);
+            for (k, v) in x.iter().enumerate() {
+                let a = -2.0 * std::f64::consts::PI * (f * k) as f64 / n as f64;
+                dr += v * a.cos();
+                di += v * a.sin();
+            }
+            assert!(
+                (re[f] - dr).abs() < 1e-12 && (im[f] - di).abs() < 1e-12,
+                "bin {f}"
+            );
+        }
     }
 
     #[test]
