@@ -444,7 +444,7 @@ fn capsule(model: &Model, k: usize) -> Result<&LinkCapsule, KinematicsError> {
     model
         .capsules
         .get(k)
-        .ok_or_else(|| KinematicsError::IndexOutOfRange {
+        .ok_or(KinematicsError::IndexOutOfRange {
             what: "capsule",
             index: k,
             len: model.capsules.len(),
@@ -489,7 +489,7 @@ pub fn link_obstacle_distance_from_segment(
     let obstacle = scene
         .obstacles
         .get(o)
-        .ok_or_else(|| KinematicsError::IndexOutOfRange {
+        .ok_or(KinematicsError::IndexOutOfRange {
             what: "obstacle",
             index: o,
             len: scene.obstacles.len(),
