@@ -357,7 +357,7 @@ fn run_writes_a_mission_and_keeps_other_configurations() {
     let other = tmp("other-mission.toml");
     std::fs::write(
         &other,
-        text(&example_mission()).replace("seed = 11", "seed = 12"),
+        text(&example_mission()).replace("seed = 5\n", "seed = 6\n"),
     )
     .unwrap();
     std::fs::create_dir_all(other.parent().unwrap().join("arms")).unwrap();
