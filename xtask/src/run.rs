@@ -114,7 +114,6 @@ struct Recorder {
     error: Option<String>,
     figures: StepRecorder,
     bar: indicatif::ProgressBar,
-    n: usize,
 }
 
 impl Recorder {
@@ -195,7 +194,6 @@ impl MissionObserver for Recorder {
                 line.push_str(&num(*v));
             }
         }
-        debug_assert!(s.q_reference.len() == self.n);
         line.push('\n');
         if let Err(e) = self.csv.write_all(line.as_bytes()) {
             self.error = Some(e.to_string());
@@ -260,7 +258,6 @@ pub fn run(scenario: &Path, out: Option<&Path>, quick: bool, force: bool) -> Res
                 error: None,
                 figures: StepRecorder::every(FIGURE_EVERY),
                 bar: bar.clone(),
-                n: m.model.nq(),
             };
             rec.csv
                 .write_all(Recorder::header(m.model.nq(), m.control.is_some()).as_bytes())
@@ -452,8 +449,7 @@ fn outline(o: &modex_kinematics::Obstacle, plane: usize) -> Vec<(f64, f64)> {
             v
         }
         ObstacleShape::ConvexHull { points } => points.clone(),
-        #[allow(unreachable_patterns)]
-        _ => Vec::new(),
+        ObstacleShape::TriMesh { vertices, .. } => vertices.clone(),
     };
     let pts: Vec<(f64, f64)> = corners
         .iter()

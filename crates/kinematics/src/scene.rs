@@ -208,14 +208,12 @@ impl Obstacle {
             let dir = d.try_normalize().unwrap_or(DVec3::Z);
             return (d.length() - radius, c + dir * radius);
         }
+        if matches!(self.shape, ObstacleShape::TriMesh { .. }) {
+            return mesh_point_distance(self, x);
+        }
         let proj = self.collider.project_point(&self.pose, x, false);
         let d = (proj.point - x).length();
-        // An open mesh has no inside, whatever side of a triangle the point is on.
-        let open_mesh = matches!(self.shape, ObstacleShape::TriMesh { .. }) && !self.solid_mesh;
-        (
-            if proj.is_inside && !open_mesh { -d } else { d },
-            proj.point,
-        )
+        (if proj.is_inside { -d } else { d }, proj.point)
     }
 }
 
@@ -571,6 +569,33 @@ pub fn link_obstacle_distance_from_segment(
             }
         }
     };
+    // Touching axis: fall back to the direction from the obstacle centre.
+    let fallback = (xc - obstacle.world_from_obstacle.translation)
+        .try_normalize()
+        .unwrap_or(DVec3::Z);
+    Ok(axis_distance_record(
+        k,
+        o,
+        xc,
+        xo,
+        axis_distance,
+        radius,
+        fallback,
+    ))
+}
+
+/// The link distance of capsule `k` to obstacle `o` from the closest (or deepest) axis point
+/// `xc`, its surface point `xo` and the signed axis distance: the normal points from the
+/// obstacle to the link (flipped inside), `fallback` where the two points coincide.
+fn axis_distance_record(
+    k: usize,
+    o: usize,
+    xc: DVec3,
+    xo: DVec3,
+    axis_distance: f64,
+    radius: f64,
+    fallback: DVec3,
+) -> LinkDistance {
     let diff = xc - xo;
     let len = diff.length();
     let normal = if len > 1e-12 {
@@ -580,22 +605,20 @@ pub fn link_obstacle_distance_from_segment(
             -diff / len
         }
     } else {
-        // Touching axis: fall back to the direction from the obstacle centre.
-        (xc - obstacle.world_from_obstacle.translation)
-            .try_normalize()
-            .unwrap_or(DVec3::Z)
+        fallback
     };
-    Ok(LinkDistance {
+    LinkDistance {
         capsule: k,
         obstacle: o,
         distance: axis_distance - radius,
         point_link: xc,
         point_obstacle: xo,
         normal,
-    })
+    }
 }
 
-/// Signed distance from a world point to a mesh obstacle's surface, with the surface point.
+/// Signed distance from a world point to a mesh obstacle's surface, with the surface point: an
+/// open mesh has no inside, whatever side of a triangle the point is on.
 fn mesh_point_distance(obstacle: &Obstacle, x: DVec3) -> (f64, DVec3) {
     let proj = obstacle.collider.project_point(&obstacle.pose, x, false);
     let d = (proj.point - x).length();
@@ -622,25 +645,7 @@ fn mesh_distance(
 ) -> LinkDistance {
     let seg = Segment::new(a, b);
     let result = |xc: DVec3, xo: DVec3, axis_distance: f64, fallback: DVec3| {
-        let diff = xc - xo;
-        let len = diff.length();
-        let normal = if len > 1e-12 {
-            if axis_distance >= 0.0 {
-                diff / len
-            } else {
-                -diff / len
-            }
-        } else {
-            fallback
-        };
-        LinkDistance {
-            capsule: k,
-            obstacle: o,
-            distance: axis_distance - radius,
-            point_link: xc,
-            point_obstacle: xo,
-            normal,
-        }
+        axis_distance_record(k, o, xc, xo, axis_distance, radius, fallback)
     };
     let cp = query::closest_points(
         &Pose::IDENTITY,

@@ -285,13 +285,15 @@ keep_out_mm = 25.0
     let f = parse_mission_file(text, "hyper.toml", Path::new(".")).unwrap();
     let run = run_mission(&f.missions[0], &mut NoObserver).unwrap();
     assert!(run.verdict.reached(), "{}", run.verdict);
-    if run.verdict.reached() {
-        assert!(run.metrics.min_clearance.is_none_or(|c| c.value >= 0.0));
-    } else {
-        // Not reached: the reason is stated and its numbers are finite.
-        let json = serde_json::to_string(&run.verdict).unwrap();
-        assert!(!json.contains("null"), "{json}");
-    }
+    // The rubble was there to be avoided: it was sensed, and never penetrated.
+    let clearance = run.metrics.min_clearance.unwrap();
+    assert!(clearance.value > 0.0, "{clearance:?}");
+    assert!(
+        run.metrics
+            .obstacles
+            .iter()
+            .any(|o| o.discovered_at.is_some())
+    );
     let collided = run
         .events
         .iter()

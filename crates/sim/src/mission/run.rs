@@ -716,17 +716,7 @@ pub fn run_mission(
             );
             goal_reached_reported = true;
         }
-        acc.add(
-            k,
-            t,
-            &rec,
-            &window,
-            model,
-            &reading,
-            goal_distance,
-            &tool,
-            &goal,
-        );
+        acc.add(k, t, &rec, &window, &reading, goal_distance, &tool, &goal);
         if controlled.is_some() {
             for (slot, &d) in acc
                 .per_obstacle
@@ -994,7 +984,6 @@ impl Accumulated {
         t: f64,
         rec: &TickRecord,
         window: &ReferenceWindow,
-        _model: &Model,
         reading: &ClearanceReading,
         goal_distance: f64,
         tool: &Se3,
