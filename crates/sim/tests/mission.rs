@@ -274,6 +274,9 @@ q = [0.0, 0.0, 0.2, 0.0, 0.0, -0.2, 0.0, 0.0, 0.2, 0.0, 0.0, -0.2, 0.0]
 position_mm = [60.0, 20.0, 700.0]
 [planner]
 goal_reached_mm = 5.0
+[sensors]
+range_mm = 30.0
+surface_of_influence_mm = 25.0
 [rubble]
 seed = 3
 count = 6
