@@ -1,15 +1,6 @@
 //! The modex command line (`cargo xtask …`).
 
-mod bench;
-mod bench_mujoco;
-mod eval;
-mod figures;
-mod output;
-mod report;
-mod reproduce;
-mod robots;
-mod run;
-mod sweep;
+use xtask::{bench, eval, output, reproduce, robots, run, sweep};
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -144,7 +135,7 @@ fn run(cli: Cli) -> Result<(), String> {
             let default = budget.pick("target/reproduce", "target/reproduce-quick");
             let out = out.unwrap_or_else(|| output::workspace_root().join(default));
             reproduce::check_output_folder(&out, force, budget)?;
-            reproduce::run(&experiments, &out, budget)
+            reproduce::run(&experiments, &out, budget).map_err(|e| e.to_string())
         }
         Command::Export {
             format,

@@ -6,7 +6,7 @@
 
 use crate::figures::{Panel, Series, panels};
 use crate::output::{workspace_root, write_atomic, write_json};
-use crate::reproduce::{Budget, Claim, Experiment};
+use crate::reproduce::{Budget, Claim, Experiment, verdict};
 use modex_sim::mission::{Mission, MissionRun, RecordedStep, StepRecorder};
 use modex_sim::{RunReport, RunStatus, load_mission_file, run_mission};
 use rayon::prelude::*;
@@ -340,11 +340,7 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
         Claim::new(
             "E9-similar",
             "both controllers give similar tracking error",
-            if similar {
-                "reproduced"
-            } else {
-                "not reproduced"
-            },
+            verdict::reproduced_if(similar),
             format!(
                 "final tool error (true model vs reference) SMC {:.3} mm / {:.4} rad, BELBIC-SMC law B {:.3} mm / {:.4} rad (seeded ±5 % plant, eq. 79 disturbances, seed {}); law A: {}",
                 1000.0 * smc_p,
@@ -358,11 +354,7 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
         Claim::new(
             "E9-chatter",
             "SMC chatters at high frequency near the collision area while BELBIC-SMC chatters less and strongly adjusts its inputs during 0.2-0.5 s",
-            if tv_total(law_b) < tv_total(smc) {
-                "reproduced under stated assumptions"
-            } else {
-                "not reproduced"
-            },
+            verdict::under_assumptions_if(tv_total(law_b) < tv_total(smc)),
             format!(
                 "TV of the robust input summed over joints: SMC {:.3e}/s, law B {:.3e}/s; inside/outside the 0.2-0.5 s window per joint: SMC ({}), law B ({})",
                 tv_total(smc),
@@ -374,11 +366,7 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
         Claim::new(
             "E9-no-convergence",
             "neither controller converges to zero error; a constant error remains once the EE is within 4 mm of the goal",
-            if no_convergence {
-                "reproduced"
-            } else {
-                "not reproduced"
-            },
+            verdict::reproduced_if(no_convergence),
             format!(
                 "final tracking errors {:.3} mm (SMC) and {:.3} mm (law B); the tools end {:.2} mm (SMC) and {:.2} mm (law B) from the goal, within the {:.0} mm sphere: {} (the goal lies on the workspace boundary: the IK's own final main-task error is {:.2} mm / {:.4} rad)",
                 1000.0 * smc_p,
@@ -394,11 +382,7 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
         Claim::new(
             "E9-replan",
             "the robot re-plans when its sensors reveal obstacles",
-            if replans.is_empty() {
-                "not reproduced"
-            } else {
-                "reproduced"
-            },
+            verdict::reproduced_if(!replans.is_empty()),
             format!(
                 "the known scene changed at t = {} s (10 mm link sensors); OCA rows active at most {} at a time; smallest link clearance {:.2} mm",
                 fmt(&replans),
@@ -425,7 +409,7 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
         "settings": {"h": h, "ik_rate_hz": 1.0 / dt, "duration_s": duration, "tracked_s": tracked, "uncertainty": uncertainty, "collision_window_s": COLLISION_WINDOW},
         "kinematic": {"replans_s": replans, "min_link_clearance_m": kin_min_clearance, "max_active_oca_rows": kin_max_active, "final_main_task_error": {"position_m": kin_final_error.0, "orientation_rad": kin_final_error.1}, "verdict": kin.verdict.to_string()},
         "runs": runs.iter().map(run_json).collect::<Vec<_>>(),
-        "claims": claims.iter().map(Claim::to_json).collect::<Vec<_>>(),
+        "claims": claims,
     });
     write_json(&dir.join("summary.json"), &summary)?;
     let mut csv = String::from("controller,plant,t,position_error_m,orientation_error_rad\n");

@@ -412,7 +412,7 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
         "requirement_map": map,
         "search": {"objectives": OBJECTIVES, "population": population, "generations": report.generations, "evaluations": report.evaluations, "problem": problem_config, "pareto_size": pareto.len()},
         "errata": errata,
-        "claims": claims.iter().map(Claim::to_json).collect::<Vec<_>>(),
+        "claims": claims,
     });
     write_json(&dir.join("summary.json"), &summary)?;
     let mut md = String::from(

@@ -225,7 +225,7 @@ pub fn run(model: &Model, dir: &Path, budget: Budget) -> Result<Experiment, Stri
         "eq39_coriolis": {"max_power_identity_residual": power, "max_abs_n_plus_nt": asym},
         "errata": errata,
         "figures": ["fig4_static_torques_revolute.svg", "fig4_static_forces_prismatic.svg"],
-        "claims": claims.iter().map(Claim::to_json).collect::<Vec<_>>(),
+        "claims": claims,
     });
     write_json(&dir.join("summary.json"), &summary)?;
     let mut md = String::new();

@@ -2,8 +2,8 @@
 //! Ad-based Jacobian vs the compact and explicit columns and finite differences, and the
 //! printed entries and twists that are wrong.
 
-use crate::output::{write_atomic, write_json};
-use crate::reproduce::{Budget, Claim, Experiment, verdict};
+use crate::output::write_atomic;
+use crate::reproduce::{Claim, Config, Erratum, Error, Outcome, verdict};
 use modex_kinematics::closed_form::{
     corrected_twists, eq11_printed_twists, eq13_entries, eq16_entries, fk_7dof,
     jacobian_space_compact,
@@ -12,7 +12,7 @@ use modex_kinematics::{Model, jacobian_space, tool_pose};
 use modex_lie::{Twist, vee};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use serde_json::json;
+use serde::Serialize;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -22,15 +22,74 @@ pub const SAMPLES: usize = 1000;
 /// The seed of E3's random configurations.
 pub const SEED: u64 = 0;
 
-fn lengths(model: &Model) -> Result<[f64; 7], String> {
-    let l: Vec<f64> = model.joints.iter().map(|j| j.length).collect();
-    l.try_into()
-        .map_err(|_| "E3 needs the 7-DOF robot".to_string())
+/// E3's result: the largest disagreements between the kinematic forms, and each printed entry
+/// and twist checked.
+#[derive(Clone, Debug, Serialize)]
+pub struct KinematicTables {
+    /// The spec's experiment ("E3").
+    pub spec: &'static str,
+    /// The robot's name.
+    pub robot: String,
+    /// The seed of the random configurations.
+    pub seed: u64,
+    /// How many random in-limit configurations.
+    pub samples: usize,
+    /// max |PoE FK − closed form eq. 13 corrected| over the samples.
+    pub max_abs_poe_minus_closed_form: f64,
+    /// max ‖Ad-based J_s column − compact column‖.
+    pub max_abs_adjoint_minus_compact_jacobian: f64,
+    /// max relative ‖J_s column − central difference‖.
+    pub max_rel_jacobian_minus_central_fd: f64,
+    /// The central differences' step.
+    pub fd_step: f64,
+    /// Each printed entry of eqs. 13 and 16: max |printed − computed|.
+    pub printed_entry_max_abs_error: BTreeMap<String, f64>,
+    /// The printed entries that are wrong (error above 1e-12).
+    pub printed_entries_wrong: Vec<String>,
+    /// The printed entries that hold.
+    pub printed_entries_correct: Vec<String>,
+    /// max |FK T34 − printed T34 − (−2 l₆ s₃ c₅ s₆)|: the printed T34's missing term.
+    pub t34_residual_of_minus_2_l6_s3_c5_s6: f64,
+    /// The eq. 11 twists that differ from the ones reproducing the closed form.
+    pub twists: Vec<TwistCheck>,
+    /// The errata these numbers show.
+    pub errata: Vec<Erratum>,
+    /// E3's claims.
+    pub claims: Vec<Claim>,
 }
 
-/// Runs E3 on the 7-DOF robot and writes `summary.json` and `report.md` into `dir`.
-pub fn run(model: &Model, dir: &Path, budget: Budget) -> Result<Experiment, String> {
-    let samples = budget.pick(SAMPLES, 100);
+/// One printed eq. 11 twist against the corrected one.
+#[derive(Clone, Debug, Serialize)]
+pub struct TwistCheck {
+    /// Its name (ξ₃, ξ₆, ξ₇).
+    pub twist: String,
+    /// As printed, (v, ω).
+    pub printed: [f64; 6],
+    /// The twist that reproduces the closed form, (v, ω).
+    pub corrected: [f64; 6],
+    /// The printed axis' point nearest the origin, ω × v (m).
+    pub printed_axis_point_m: [f64; 3],
+    /// The corrected axis' point nearest the origin (m).
+    pub corrected_axis_point_m: [f64; 3],
+    /// Whether the robot model's screw is the corrected twist.
+    pub model_twist_equals_corrected: bool,
+}
+
+fn lengths(model: &Model) -> Result<[f64; 7], Error> {
+    let l: Vec<f64> = model.joints.iter().map(|j| j.length).collect();
+    l.try_into().map_err(|_| {
+        Error::Input(format!(
+            "E3 needs a 7-joint robot; `{}` has {}",
+            model.name,
+            model.nq()
+        ))
+    })
+}
+
+/// Runs E3 on the configuration's 7-DOF robot.
+pub fn run(config: &Config) -> Result<KinematicTables, Error> {
+    let model = &config.robot;
+    let samples = config.budget.pick(SAMPLES, 100);
     let l = lengths(model)?;
     let mut data = model.create_data();
     let mut rng = ChaCha8Rng::seed_from_u64(SEED);
@@ -44,11 +103,9 @@ pub fn run(model: &Model, dir: &Path, budget: Budget) -> Result<Experiment, Stri
         let u: Vec<f64> = (0..7).map(|_| rng.random::<f64>()).collect();
         let q = model.configuration_from_unit(&u);
         let q7: [f64; 7] = q.clone().try_into().map_err(|_| "7 joints")?;
-        let g = tool_pose(model, &q).map_err(|e| e.to_string())?;
+        let g = tool_pose(model, &q)?;
         max_closed_form = max_closed_form.max(g.max_abs_diff(&fk_7dof(&l, &q7)));
-        let j = jacobian_space(model, &mut data, &q)
-            .map_err(|e| e.to_string())?
-            .to_vec();
+        let j = jacobian_space(model, &mut data, &q)?.to_vec();
         for (a, b) in j.iter().zip(jacobian_space_compact(&l, &q7)) {
             max_compact = max_compact.max((*a - b).norm());
         }
@@ -57,10 +114,7 @@ pub fn run(model: &Model, dir: &Path, budget: Budget) -> Result<Experiment, Stri
             qp[i] += h;
             let mut qm = q.clone();
             qm[i] -= h;
-            let (gp, gm) = (
-                tool_pose(model, &qp).map_err(|e| e.to_string())?,
-                tool_pose(model, &qm).map_err(|e| e.to_string())?,
-            );
+            let (gp, gm) = (tool_pose(model, &qp)?, tool_pose(model, &qm)?);
             let w_hat = (gp.rotation - gm.rotation) * (0.5 / h) * g.rotation.transpose();
             let v = (gp.translation - gm.translation) * (0.5 / h) - w_hat * g.translation;
             let fd = Twist::new(v, vee(w_hat));
@@ -100,19 +154,19 @@ pub fn run(model: &Model, dir: &Path, budget: Budget) -> Result<Experiment, Stri
         .map(|(n, _)| *n)
         .collect();
     let corrected = corrected_twists(&l);
-    let twists: Vec<_> = eq11_printed_twists(&l)
+    let twists: Vec<TwistCheck> = eq11_printed_twists(&l)
         .iter()
         .zip([2usize, 5, 6])
         .map(|((name, p), i)| {
             let c = corrected[i];
-            json!({
-                "twist": name,
-                "printed": p.to_vec6().0,
-                "corrected": c.to_vec6().0,
-                "printed_axis_point_m": p.w.cross(p.v).to_array(),
-                "corrected_axis_point_m": c.w.cross(c.v).to_array(),
-                "model_twist_equals_corrected": (model.screws_space[i] - c).norm() < 1e-15,
-            })
+            TwistCheck {
+                twist: (*name).to_string(),
+                printed: p.to_vec6().0,
+                corrected: c.to_vec6().0,
+                printed_axis_point_m: p.w.cross(p.v).to_array(),
+                corrected_axis_point_m: c.w.cross(c.v).to_array(),
+                model_twist_equals_corrected: (model.screws_space[i] - c).norm() < 1e-15,
+            }
         })
         .collect();
     // The printed twists hold if each equals the one that reproduces the closed form.
@@ -136,101 +190,184 @@ pub fn run(model: &Model, dir: &Path, budget: Budget) -> Result<Experiment, Stri
             "E3-eq16",
             "eq. 16 (spatial Jacobian) as printed",
             verdict::reproduced_if(!wrong.iter().any(|n| n.starts_with('J'))),
-            format!("wrong entries: {}", wrong.iter().filter(|n| n.starts_with('J')).cloned().collect::<Vec<_>>().join(", ")),
+            format!(
+                "wrong entries: {}",
+                wrong
+                    .iter()
+                    .filter(|n| n.starts_with('J'))
+                    .cloned()
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
         ),
         Claim::new(
             "E3-eq11",
             "eq. 11 twists as printed",
             verdict::reproduced_if(printed_twists_hold),
-            "xi3 and xi6 have the wrong sign of v (axes below the base) and xi6 misses l3; xi7 puts L in v_z; the corrected twists reproduce the printed closed form".to_string(),
+            twists
+                .iter()
+                .filter(|t| t.printed != t.corrected)
+                .map(|t| {
+                    format!(
+                        "{} printed (v, w) = {:?}, the one reproducing eq. 13 = {:?}",
+                        t.twist, t.printed, t.corrected
+                    )
+                })
+                .collect::<Vec<_>>()
+                .join("; "),
         ),
     ];
     // The errata (SPEC Appendix B), each with the number that shows it.
-    let mut errata: Vec<serde_json::Value> = wrong
+    let mut errata: Vec<Erratum> = wrong
         .iter()
-        .map(|n| {
-            json!({
-                "id": if n.starts_with('T') { "D2.2" } else { "D2.4" },
-                "equation": format!("eq. {} entry {n}", if n.starts_with('T') { 13 } else { 16 }),
-                "printed": "as printed",
-                "corrected": "the PoE / Ad-based value (SPEC §2.2, §2.3)",
-                "evidence": format!("max |printed − computed| = {:.3e} over {samples} random states", entry_err.get(n).copied().unwrap_or(0.0)),
-            })
+        .map(|n| Erratum {
+            id: if n.starts_with('T') { "D2.2" } else { "D2.4" }.to_string(),
+            equation: format!("eq. {} entry {n}", if n.starts_with('T') { 13 } else { 16 }),
+            printed: "as printed".to_string(),
+            corrected: "the PoE / Ad-based value (SPEC §2.2, §2.3)".to_string(),
+            evidence: format!(
+                "max |printed − computed| = {:.3e} over {samples} random states",
+                entry_err.get(n).copied().unwrap_or(0.0)
+            ),
         })
         .collect();
     for t in &twists {
-        if t["printed"] != t["corrected"] {
-            errata.push(json!({
-                "id": "D2.1",
-                "equation": format!("eq. 11 twist {}", t["twist"].as_str().unwrap_or("")),
-                "printed": t["printed"].to_string(),
-                "corrected": t["corrected"].to_string(),
-                "evidence": format!("printed axis point {} m, corrected {} m (on the z axis at h_i)", t["printed_axis_point_m"], t["corrected_axis_point_m"]),
-            }));
+        if t.printed != t.corrected {
+            errata.push(Erratum {
+                id: "D2.1".to_string(),
+                equation: format!("eq. 11 twist {}", t.twist),
+                printed: format!("{:?}", t.printed),
+                corrected: format!("{:?}", t.corrected),
+                evidence: format!(
+                    "printed axis point {:?} m, corrected {:?} m (on the z axis at h_i)",
+                    t.printed_axis_point_m, t.corrected_axis_point_m
+                ),
+            });
         }
     }
-    let summary = json!({
-        "experiment": "kinematics",
-        "errata": errata,
-        "spec": "E3",
-        "robot": model.name,
-        "seed": SEED,
-        "samples": samples,
-        "max_abs_poe_minus_closed_form": max_closed_form,
-        "max_abs_adjoint_minus_compact_jacobian": max_compact,
-        "max_rel_jacobian_minus_central_fd": max_fd,
-        "fd_step": h,
-        "printed_entry_max_abs_error": entry_err,
-        "printed_entries_wrong": wrong,
-        "printed_entries_correct": right,
-        "t34_residual_of_minus_2_l6_s3_c5_s6": t34_residual,
-        "twists": twists,
-        "claims": claims.iter().map(Claim::to_json).collect::<Vec<_>>(),
-    });
-    write_json(&dir.join("summary.json"), &summary)?;
-    let mut md = String::new();
-    let _ = writeln!(md, "# E3 — kinematic tables (eqs. 10–16)\n");
-    let _ = writeln!(
-        md,
-        "Robot `{}`, {samples} random in-limit configurations, seed {SEED}.\n",
-        model.name
-    );
-    let _ = writeln!(md, "| check | max error |\n|---|---|");
-    let _ = writeln!(md, "| PoE vs closed form (§2.2) | {max_closed_form:.3e} |");
-    let _ = writeln!(
-        md,
-        "| Ad-based J_s vs compact columns (§2.3) | {max_compact:.3e} |"
-    );
-    let _ = writeln!(
-        md,
-        "| J_s vs central differences (h = {h:e}, relative) | {max_fd:.3e} |"
-    );
-    let _ = writeln!(
-        md,
-        "\n## Printed entries\n\n| entry | max abs(printed − computed) | verdict |\n|---|---|---|"
-    );
-    for (n, e) in &entry_err {
+    Ok(KinematicTables {
+        spec: "E3",
+        robot: model.name.clone(),
+        seed: SEED,
+        samples,
+        max_abs_poe_minus_closed_form: max_closed_form,
+        max_abs_adjoint_minus_compact_jacobian: max_compact,
+        max_rel_jacobian_minus_central_fd: max_fd,
+        fd_step: h,
+        printed_entry_max_abs_error: entry_err
+            .iter()
+            .map(|(n, e)| ((*n).to_string(), *e))
+            .collect(),
+        printed_entries_wrong: wrong.iter().map(|n| (*n).to_string()).collect(),
+        printed_entries_correct: right.iter().map(|n| (*n).to_string()).collect(),
+        t34_residual_of_minus_2_l6_s3_c5_s6: t34_residual,
+        twists,
+        errata,
+        claims,
+    })
+}
+
+impl Outcome for KinematicTables {
+    const NAME: &'static str = "kinematics";
+
+    fn claims(&self) -> &[Claim] {
+        &self.claims
+    }
+
+    fn seed(&self) -> Option<u64> {
+        Some(self.seed)
+    }
+
+    fn write_files(&self, dir: &Path) -> Result<(), String> {
+        write_atomic(&dir.join("report.md"), self.report().as_bytes())
+    }
+}
+
+impl KinematicTables {
+    /// `report.md`.
+    fn report(&self) -> String {
+        let (samples, h) = (self.samples, self.fd_step);
+        let mut md = String::new();
+        let _ = writeln!(md, "# E3 — kinematic tables (eqs. 10–16)\n");
         let _ = writeln!(
             md,
-            "| {n} | {e:.3e} | {} |",
-            if *e > tol { "**wrong**" } else { "correct" }
+            "Robot `{}`, {samples} random in-limit configurations, seed {}.\n",
+            self.robot, self.seed
+        );
+        let _ = writeln!(md, "| check | max error |\n|---|---|");
+        let _ = writeln!(
+            md,
+            "| PoE vs closed form (§2.2) | {:.3e} |",
+            self.max_abs_poe_minus_closed_form
+        );
+        let _ = writeln!(
+            md,
+            "| Ad-based J_s vs compact columns (§2.3) | {:.3e} |",
+            self.max_abs_adjoint_minus_compact_jacobian
+        );
+        let _ = writeln!(
+            md,
+            "| J_s vs central differences (h = {h:e}, relative) | {:.3e} |",
+            self.max_rel_jacobian_minus_central_fd
+        );
+        let _ = writeln!(
+            md,
+            "\n## Printed entries\n\n| entry | max abs(printed − computed) | verdict |\n|---|---|---|"
+        );
+        for (n, e) in &self.printed_entry_max_abs_error {
+            let wrong = self.printed_entries_wrong.contains(n);
+            let _ = writeln!(
+                md,
+                "| {n} | {e:.3e} | {} |",
+                if wrong { "**wrong**" } else { "correct" }
+            );
+        }
+        let _ = writeln!(
+            md,
+            "\nFK − printed T34 = −2 l₆ s₃ c₅ s₆ holds to {:.1e}.\n",
+            self.t34_residual_of_minus_2_l6_s3_c5_s6
+        );
+        let _ = writeln!(
+            md,
+            "## Claims\n\n| claim | verdict | evidence |\n|---|---|---|"
+        );
+        for c in &self.claims {
+            let _ = writeln!(md, "| {} | {} | {} |", c.statement, c.verdict, c.evidence);
+        }
+        md
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::reproduce::{Budget, Verdict};
+
+    /// E3's numbers: the PoE, closed-form and Ad-based forms agree to rounding, the Jacobian
+    /// matches central differences, and exactly the SPEC's errata are found.
+    #[test]
+    fn e3_finds_the_errata_and_the_forms_agree() {
+        let r = run(&Config::new(Budget::Quick).unwrap()).unwrap();
+        assert!(
+            r.max_abs_poe_minus_closed_form < 1e-12,
+            "{}",
+            r.max_abs_poe_minus_closed_form
+        );
+        assert!(r.max_abs_adjoint_minus_compact_jacobian < 1e-12);
+        assert!(r.max_rel_jacobian_minus_central_fd < 1e-6);
+        for entry in ["T32", "T34"] {
+            assert!(
+                r.printed_entries_wrong.iter().any(|e| e == entry),
+                "{entry}"
+            );
+        }
+        assert!(r.t34_residual_of_minus_2_l6_s3_c5_s6 < 1e-12);
+        assert!(r.twists.iter().all(|t| t.model_twist_equals_corrected));
+        assert!(r.claims.iter().all(|c| c.verdict == Verdict::NotReproduced));
+        assert_eq!(
+            r.errata.len(),
+            r.printed_entries_wrong.len()
+                + r.twists.iter().filter(|t| t.printed != t.corrected).count()
         );
     }
-    let _ = writeln!(
-        md,
-        "\nFK − printed T34 = −2 l₆ s₃ c₅ s₆ holds to {t34_residual:.1e}.\n"
-    );
-    let _ = writeln!(
-        md,
-        "## Claims\n\n| claim | verdict | evidence |\n|---|---|---|"
-    );
-    for c in &claims {
-        let _ = writeln!(md, "| {} | {} | {} |", c.statement, c.verdict, c.evidence);
-    }
-    write_atomic(&dir.join("report.md"), md.as_bytes())?;
-    Ok(Experiment {
-        name: "kinematics".into(),
-        claims,
-        summary,
-    })
 }

@@ -5,7 +5,7 @@
 
 use crate::figures::{Panel, Series, panels};
 use crate::output::{write_atomic, write_json};
-use crate::reproduce::{Claim, Experiment};
+use crate::reproduce::{Claim, Experiment, verdict};
 use modex_kinematics::analysis::manipulability::{
     Ellipsoid, LengthUnit, Manipulability, manipulability,
 };
@@ -186,7 +186,6 @@ pub fn run(model: &Model, dir: &Path) -> Result<Experiment, String> {
             .zip(paper)
             .all(|(a, b)| ((a - b) / b).abs() <= 0.10)
     };
-    let verdict = |ok: bool| if ok { "reproduced" } else { "not reproduced" };
     let eq28 = close(&st, &PAPER_TRANSLATIONAL);
     let eq29 = close(&sr, &PAPER_ROTATIONAL);
     let eq30 = close(&[s_mm.inverse_condition_number], &[PAPER_INVERSE_CONDITION]);
@@ -194,7 +193,7 @@ pub fn run(model: &Model, dir: &Path) -> Result<Experiment, String> {
         Claim::new(
             "E5-eq28",
             "translational ellipsoid 8.00e-5 X² + 1.99e-5 Y² + 0.001 Z² ≤ 1 (eq. 28)",
-            verdict(eq28),
+            verdict::reproduced_if(eq28),
             format!(
                 "ours (J_s, mm, q*): diagonal {:.3e}, {:.3e}, {:.3e} (ratio to printed {:.2?}); same order of magnitude only, and the matrix is not diagonal; with the tip Jacobian {:.3e}, {:.3e}, {:.3e}",
                 st[0],
@@ -209,7 +208,7 @@ pub fn run(model: &Model, dir: &Path) -> Result<Experiment, String> {
         Claim::new(
             "E5-eq29",
             "rotational ellipsoid 1.0822 θX² + 0.5564 θY² + 0.6506 θZ² ≤ 1 (eq. 29)",
-            verdict(eq29),
+            verdict::reproduced_if(eq29),
             format!(
                 "ours: diagonal {:.3}, {:.3}, {:.3}, off-diagonal xy {:.3}; these depend on the joint angles only, so the printed configuration (or Jacobian) is not the one used",
                 sr[0],
@@ -221,7 +220,7 @@ pub fn run(model: &Model, dir: &Path) -> Result<Experiment, String> {
         Claim::new(
             "E5-eq30",
             "condition number C̃ = σ̃₁/σ̃₆ = 1.5e-5 (eq. 30; the value is 1/κ, SPEC D2.7)",
-            verdict(eq30),
+            verdict::reproduced_if(eq30),
             format!(
                 "ours 1/κ(J̃_s, mm) = {:.2e}, 1/κ(J̃_t, mm) = {:.2e}: order of magnitude only; κ of the translational block is unit-free: {:.6} (mm) vs {:.6} (m)",
                 s_mm.inverse_condition_number,
@@ -245,7 +244,7 @@ pub fn run(model: &Model, dir: &Path) -> Result<Experiment, String> {
         "paper": {"translational": PAPER_TRANSLATIONAL, "rotational": PAPER_ROTATIONAL, "inverse_condition_number": PAPER_INVERSE_CONDITION},
         "results": results.iter().map(|(name, unit, m)| json!({"jacobian": name, "unit": unit, "result": result_json(m)})).collect::<Vec<_>>(),
         "units_guard": {"translational_block_condition_mm": block_kappa_mm, "translational_block_condition_m": block_kappa_m},
-        "claims": claims.iter().map(Claim::to_json).collect::<Vec<_>>(),
+        "claims": claims,
     });
     write_json(&dir.join("summary.json"), &summary)?;
     let mut report = String::from(

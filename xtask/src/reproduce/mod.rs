@@ -12,63 +12,223 @@ pub mod singularity;
 pub mod workspace;
 
 use crate::output::{experiment_dir, write_json};
+use modex_kinematics::Model;
+use serde::Serialize;
 use serde_json::{Value, json};
 use std::path::Path;
 
+/// Whether a dissertation claim is reproduced: always decided by the evidence the
+/// experiment computed, never written as a literal.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum Verdict {
+    /// The claim holds as stated.
+    #[serde(rename = "reproduced")]
+    Reproduced,
+    /// The claim holds under the spec's stated assumptions (the missing data it fills in).
+    #[serde(rename = "reproduced under stated assumptions")]
+    UnderAssumptions,
+    /// The claim does not hold.
+    #[serde(rename = "not reproduced")]
+    NotReproduced,
+}
+
+impl Verdict {
+    /// The words written to summaries and reports.
+    #[must_use]
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Verdict::Reproduced => "reproduced",
+            Verdict::UnderAssumptions => "reproduced under stated assumptions",
+            Verdict::NotReproduced => "not reproduced",
+        }
+    }
+}
+
+impl std::fmt::Display for Verdict {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// A claim's verdict from the evidence that decides it.
+pub mod verdict {
+    use super::Verdict;
+
+    /// Reproduced when `holds`, else not reproduced.
+    #[must_use]
+    pub fn reproduced_if(holds: bool) -> Verdict {
+        if holds {
+            Verdict::Reproduced
+        } else {
+            Verdict::NotReproduced
+        }
+    }
+
+    /// Reproduced under stated assumptions when `holds`, else not reproduced.
+    #[must_use]
+    pub fn under_assumptions_if(holds: bool) -> Verdict {
+        if holds {
+            Verdict::UnderAssumptions
+        } else {
+            Verdict::NotReproduced
+        }
+    }
+}
+
 /// A dissertation claim and whether it is reproduced.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize)]
 pub struct Claim {
     /// Short identifier.
     pub id: String,
     /// What the dissertation claims.
+    #[serde(rename = "claim")]
     pub statement: String,
-    /// "reproduced", "reproduced under stated assumptions" or "not reproduced".
-    pub verdict: String,
+    /// Whether it holds.
+    pub verdict: Verdict,
     /// The numbers and the reason.
     pub evidence: String,
 }
 
 impl Claim {
     /// A claim with its verdict.
-    pub fn new(id: &str, statement: &str, verdict: &str, evidence: String) -> Self {
+    pub fn new(id: &str, statement: &str, verdict: Verdict, evidence: String) -> Self {
         Self {
             id: id.into(),
             statement: statement.into(),
-            verdict: verdict.into(),
+            verdict,
             evidence,
         }
     }
+}
 
-    /// As JSON.
-    pub fn to_json(&self) -> Value {
-        json!({"id": self.id, "claim": self.statement, "verdict": self.verdict, "evidence": self.evidence})
+/// A printed equation or table entry the experiment shows to be wrong (SPEC Appendix B).
+#[derive(Clone, Debug, Serialize)]
+pub struct Erratum {
+    /// The SPEC's erratum identifier (e.g. "D2.2").
+    pub id: String,
+    /// Which equation and entry.
+    pub equation: String,
+    /// What the dissertation prints.
+    pub printed: String,
+    /// What it should be.
+    pub corrected: String,
+    /// The number that shows it.
+    pub evidence: String,
+}
+
+/// Why an experiment could not run.
+#[derive(Debug)]
+pub enum Error {
+    /// An input it needs (a robot, a scenario file) is missing or unusable.
+    Input(String),
+    /// A library routine failed on the experiment's own inputs.
+    Computation(String),
+    /// Its results could not be written.
+    Output(String),
+}
+
+impl std::fmt::Display for Error {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Error::Input(m) => write!(f, "input: {m}"),
+            Error::Computation(m) => write!(f, "{m}"),
+            Error::Output(m) => write!(f, "writing results: {m}"),
+        }
     }
 }
 
-/// A claim's verdict, chosen from the evidence that decides it (never written as a literal).
-pub mod verdict {
-    /// The claim holds as stated.
-    pub const REPRODUCED: &str = "reproduced";
-    /// The claim holds under the spec's stated assumptions (the missing data it fills in).
-    pub const UNDER_ASSUMPTIONS: &str = "reproduced under stated assumptions";
-    /// The claim does not hold.
-    pub const NOT_REPRODUCED: &str = "not reproduced";
+impl std::error::Error for Error {}
 
-    /// "reproduced" when `holds`, else "not reproduced".
-    #[must_use]
-    pub fn reproduced_if(holds: bool) -> &'static str {
-        if holds { REPRODUCED } else { NOT_REPRODUCED }
+impl From<String> for Error {
+    fn from(message: String) -> Self {
+        Error::Computation(message)
     }
+}
 
-    /// "reproduced under stated assumptions" when `holds`, else "not reproduced".
-    #[must_use]
-    pub fn under_assumptions_if(holds: bool) -> &'static str {
-        if holds {
-            UNDER_ASSUMPTIONS
-        } else {
-            NOT_REPRODUCED
+impl From<&str> for Error {
+    fn from(message: &str) -> Self {
+        Error::Computation(message.to_string())
+    }
+}
+
+macro_rules! computation_errors {
+    ($($t:ty),*) => {$(
+        impl From<$t> for Error {
+            fn from(e: $t) -> Self {
+                Error::Computation(e.to_string())
+            }
         }
+    )*};
+}
+computation_errors!(
+    modex_kinematics::KinematicsError,
+    modex_dynamics::DynamicsError,
+    modex_control::ControlError,
+    modex_sim::SimError,
+    modex_redundancy::RedundancyError,
+    modex_planner::PlannerError
+);
+
+/// What every experiment is run with.
+#[derive(Clone, Debug)]
+pub struct Config {
+    /// How much work to do.
+    pub budget: Budget,
+    /// The dissertation's 7-DOF arm (the embedded fixture), for the experiments about it.
+    pub robot: Model,
+}
+
+impl Config {
+    /// The embedded 7-DOF arm at `budget`.
+    pub fn new(budget: Budget) -> Result<Self, Error> {
+        Ok(Self {
+            budget,
+            robot: crate::robots::model("dissertation-7dof").map_err(Error::Input)?,
+        })
     }
+}
+
+/// A typed experiment result: serialised as its `summary.json`, written by [`Outcome::write`].
+pub trait Outcome: Serialize {
+    /// The experiment's name (its output folder).
+    const NAME: &'static str;
+
+    /// Its claims, each with a verdict computed from the evidence.
+    fn claims(&self) -> &[Claim];
+
+    /// The seed its random streams come from, when it has any.
+    fn seed(&self) -> Option<u64>;
+
+    /// Writes the report, tables and figures (everything but `summary.json`) into `dir`.
+    fn write_files(&self, dir: &Path) -> Result<(), String>;
+
+    /// The summary: the result as JSON, with `experiment` naming it.
+    fn summary(&self) -> Value {
+        let mut v = serde_json::to_value(self)
+            .unwrap_or_else(|e| json!({"serialisation_error": e.to_string()}));
+        if let Some(o) = v.as_object_mut() {
+            o.insert("experiment".into(), json!(Self::NAME));
+        }
+        v
+    }
+}
+
+/// Writes `result` into `dir`: `summary.json` (the result, its name and `budget`) and the
+/// report, tables and figures of [`Outcome::write_files`].
+pub fn write<R: Outcome>(result: &R, dir: &Path, budget: Budget) -> Result<Experiment, Error> {
+    std::fs::create_dir_all(dir)
+        .map_err(|e| Error::Output(format!("cannot create {}: {e}", dir.display())))?;
+    let mut summary = result.summary();
+    if let Some(o) = summary.as_object_mut() {
+        o.insert("budget".into(), json!(budget.name()));
+    }
+    write_json(&dir.join("summary.json"), &summary).map_err(Error::Output)?;
+    result.write_files(dir).map_err(Error::Output)?;
+    Ok(Experiment {
+        name: R::NAME.to_string(),
+        claims: result.claims().to_vec(),
+        summary,
+    })
 }
 
 /// How much work the experiments do.
@@ -229,31 +389,32 @@ pub fn check_output_folder(out: &Path, force: bool, budget: Budget) -> Result<()
 }
 
 /// Runs the named experiments (all when empty) and writes the index.
-pub fn run(names: &[String], out: &Path, budget: Budget) -> Result<(), String> {
+pub fn run(names: &[String], out: &Path, budget: Budget) -> Result<(), Error> {
     let selected: Vec<&str> = if names.is_empty() || names.iter().any(|n| n == "all") {
         EXPERIMENTS.iter().map(|(n, _)| *n).collect()
     } else {
         for n in names {
             if !EXPERIMENTS.iter().any(|(e, _)| e == n) {
                 let known: Vec<&str> = EXPERIMENTS.iter().map(|(n, _)| *n).collect();
-                return Err(format!(
+                return Err(Error::Input(format!(
                     "unknown experiment `{n}`; known: all, {}",
                     known.join(", ")
-                ));
+                )));
             }
         }
         names.iter().map(String::as_str).collect()
     };
-    let robot = crate::robots::model("dissertation-7dof")?;
+    let config = Config::new(budget)?;
+    let robot = config.robot.clone();
     let run_start = std::time::Instant::now();
     let progress = crate::output::progress_bar(selected.len() as u64);
     let mut results = Vec::new();
     for name in selected {
         let start = std::time::Instant::now();
         progress.set_message(name.to_string());
-        let dir = experiment_dir(out, name)?;
+        let dir = experiment_dir(out, name).map_err(Error::Output)?;
         let mut exp = match name {
-            "kinematics" => kinematics::run(&robot, &dir, budget)?,
+            "kinematics" => write(&kinematics::run(&config)?, &dir, budget)?,
             "dynamics" => dynamics::run(&robot, &dir, budget)?,
             "design" => design::run(&dir, budget)?,
             "singularity" => singularity::run(&robot, &dir, budget)?,
@@ -263,12 +424,17 @@ pub fn run(names: &[String], out: &Path, budget: Budget) -> Result<(), String> {
             "robustness" => robustness::run(&dir, budget)?,
             "planning" => planning::run(&dir, budget)?,
             "case-study" => case_study::run(&dir, budget)?,
-            other => return Err(format!("experiment `{other}` is listed but not wired")),
+            other => {
+                return Err(Error::Input(format!(
+                    "experiment `{other}` is listed but not wired"
+                )));
+            }
         };
         if let Some(summary) = exp.summary.as_object_mut() {
             summary.insert("budget".into(), json!(budget.name()));
         }
-        crate::output::write_json(&dir.join("summary.json"), &exp.summary)?;
+        crate::output::write_json(&dir.join("summary.json"), &exp.summary)
+            .map_err(Error::Output)?;
         progress.suspend(|| {
             eprintln!(
                 "reproduce {name}: done in {:.2} s -> {}",
@@ -285,16 +451,16 @@ pub fn run(names: &[String], out: &Path, budget: Budget) -> Result<(), String> {
     progress.finish_and_clear();
     let index = json!({
         "budget": budget.name(),
-        "experiments": results.iter().map(|e| json!({"name": e.name, "seed": e.summary.get("seed"), "claims": e.claims.iter().map(Claim::to_json).collect::<Vec<_>>()})).collect::<Vec<_>>(),
+        "experiments": results.iter().map(|e| json!({"name": e.name, "seed": e.summary.get("seed"), "claims": e.claims})).collect::<Vec<_>>(),
     });
-    write_json(&out.join("index.json"), &index)?;
+    write_json(&out.join("index.json"), &index).map_err(Error::Output)?;
     let info = crate::report::RunInfo {
         budget,
         revision: crate::output::git_revision(),
         seconds: run_start.elapsed().as_secs_f64(),
         ran: results.iter().map(|e| e.name.clone()).collect(),
     };
-    let (experiments, figures) = crate::report::write_index(out, &info)?;
+    let (experiments, figures) = crate::report::write_index(out, &info).map_err(Error::Output)?;
     eprintln!(
         "report: {} ({experiments} experiments, {figures} figures)",
         out.join("index.html").display()

@@ -7,7 +7,7 @@
 
 use crate::figures::{Panel, Series, line_plot, panels};
 use crate::output::{workspace_root, write_atomic, write_json};
-use crate::reproduce::{Budget, Claim, Experiment};
+use crate::reproduce::{Budget, Claim, Experiment, verdict};
 use glam::DVec3;
 use modex_kinematics::{Model, Obstacle, Scene, tool_pose};
 use modex_lie::{Se3, Twist, so3};
@@ -1157,11 +1157,7 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
         Claim::new(
             "E9-recalculation-window",
             "the planner re-calculates quickly during 0.2–0.5 s",
-            if in_check37 {
-                "reproduced under stated assumptions"
-            } else {
-                "not reproduced"
-            },
+            verdict::under_assumptions_if(in_check37),
             format!(
                 "with the assumed O1 (r = {:.0} mm at {:?} mm) the repulsion acts on the tool point (ρ ≤ ρ₀ = {:.0} mm) during {w_start:.3}–{w_end:.3} s ({} window(s), {rep_active} of {} planner steps) vs the paper's {:.1}–{:.1} s (SPEC check 37 bounds: start in [{}, {}], end in [{}, {}] s; SPEC reference 0.17–0.57 s); the field is re-evaluated every {:.0} ms step, and in the sensing run O1 is read at {} (the tool capsule is within the 10 mm range of O1 at the start) and O2 at {}: {} re-plan(s)",
                 o1_radius * 1e3,
@@ -1184,11 +1180,7 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
         Claim::new(
             "E9-segment-region",
             "the path segment shaped by the obstacle lies at (x, y, z) = (5–15, 5–20, 410–420) mm (printed \"(x, y, x)\", D3.2)",
-            if region_ok {
-                "reproduced under stated assumptions"
-            } else {
-                "not reproduced"
-            },
+            verdict::under_assumptions_if(region_ok),
             format!(
                 "tool path while ρ ≤ ρ₀: x {:.1}–{:.1}, y {:.1}–{:.1}, z {:.1}–{:.1} mm (SPEC reference x 6.4–18.9, y 8.0–24.9, z 408–420); the box covers {:.0} / {:.0} / {:.0} % of the paper's x / y / z ranges; the agreement rests on the spec's assumed O1 (the obstacle map of Fig. 21 is missing)",
                 box_lo[0],
@@ -1205,11 +1197,7 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
         Claim::new(
             "E9-oscillating-segment",
             "that segment is oscillating and non-smooth",
-            if oscillates {
-                "reproduced under stated assumptions"
-            } else {
-                "not reproduced"
-            },
+            verdict::under_assumptions_if(oscillates),
             format!(
                 "the lateral velocity (off the start–goal line) reverses {lat_rev} time(s) along the whole path (a single detour of {:.2} mm out and back reverses once; plain APF: {plain_lat_rev}, {:.2} mm), Cartesian velocity components reverse {comp_rev} time(s) (plain APF {plain_comp_rev}){}, and the commanded direction turns by at most {turn_in_max:.2}° per 1 ms step inside the window (mean {turn_in_mean:.3}°, against ≤ {turn_out_max:.3}° outside); the path is {:.2} mm long for a {:.2} mm chord inside the window. With the corrected FIRAS and tangential terms at 1 ms steps the detour is smooth{}",
                 lat_offset * 1e3,
@@ -1231,11 +1219,7 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
         Claim::new(
             "E9-goal-sphere",
             "the end effector reaches the 4 mm sphere around the goal and stays there (SPEC reference t ≈ 3.0 s)",
-            if stays && t4.is_some_and(|t| t <= 3.5) {
-                "reproduced under stated assumptions"
-            } else {
-                "not reproduced"
-            },
+            verdict::under_assumptions_if(stays && t4.is_some_and(|t| t <= 3.5)),
             format!(
                 "planner path within {:.0} mm of the goal at {} and {} from then on (plain APF {}), {:.2} mm away at t = {duration} s (it converges to ε_goal = {:.1} mm at {:.2} s); clearance to O1 {:.2} mm (SPEC check 37: ≥ 2.5 mm, reference 3.3 mm; plain APF {:.2} mm); the smoothed timed reference ({:.0} mm/s, {:.1} m/s²) is within 4 mm at {} and at rest at the goal from {:.2} s",
                 s.goal_reached * 1e3,
@@ -1256,11 +1240,7 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
         Claim::new(
             "E9-ik-free",
             "without obstacles the OCA-IK brings the tool to the goal (SPEC E9 reference: 1.44 mm / 0.0087 rad at t = 4 s; check 21: ≤ 2 mm, ≤ 0.015 rad)",
-            if t_free.to_goal.0 <= 2e-3 && t_free.to_goal.1 <= 0.015 {
-                "reproduced under stated assumptions"
-            } else {
-                "not reproduced"
-            },
+            verdict::under_assumptions_if(t_free.to_goal.0 <= 2e-3 && t_free.to_goal.1 <= 0.015),
             format!(
                 "timed reference: {:.3} mm / {:.5} rad to the goal at t = {duration} s (main-task error {:.4} mm / {:.6} rad); planner's own timing: {:.3} mm / {:.5} rad (its path is {:.2} mm short of the goal at 4 s)",
                 t_free.to_goal.0 * 1e3,
@@ -1275,11 +1255,7 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
         Claim::new(
             "E9-oca",
             "the OCA additional tasks keep the links away from O2 while the main task continues (SPEC E9 reference: 5.86 mm with OCA, 4.64 mm without, final error 3.10 mm; check 21: with > without, with ≥ 5 mm, final ≤ 4 mm)",
-            if check21_timed {
-                "reproduced under stated assumptions"
-            } else {
-                "not reproduced"
-            },
+            verdict::under_assumptions_if(check21_timed),
             format!(
                 "timed reference: min link–O2 clearance {:.2} mm with OCA vs {:.2} mm without, final error to the goal {:.3} mm / {:.4} rad (main task {:.3} mm), OCA rows active {}; planner's own timing: {:.2} vs {:.2} mm, {:.3} mm to the goal (check 21 {}); sensing + re-planning: {:.2} mm, {:.3} mm to the goal; joint rates within q̇_max (worst excess {:.1e}), q within limits: {}",
                 t_oca.min_clearance() * 1e3,
@@ -1303,11 +1279,7 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
         Claim::new(
             "E9-singular-start",
             "the start pose (0, 0, 400 mm, 0, 0, 0) is singular: the joint rates hit their limits at the start (SPEC E9 reference)",
-            if t_oca.limited().1.is_some_and(|t| t < 0.1) {
-                "reproduced under stated assumptions"
-            } else {
-                "not reproduced"
-            },
+            verdict::under_assumptions_if(t_oca.limited().1.is_some_and(|t| t < 0.1)),
             format!(
                 "timed reference: {} velocity-limited steps, first at {}, last at {}; native timing: first at {}; peak rate as a fraction of its limit, per joint (with OCA, timed) {}",
                 t_oca.limited().0,
@@ -1325,11 +1297,7 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
         Claim::new(
             "tangential-escape",
             "the tangential potential (eqs. 48–49) lets the field escape the local minima where the plain potential field stalls",
-            if tan_escape {
-                "reproduced under stated assumptions"
-            } else {
-                "not reproduced"
-            },
+            verdict::under_assumptions_if(tan_escape),
             format!(
                 "SPEC check 36 (5 mm ball on the case study's start–goal midpoint): plain APF {:?} {:.1} mm from the goal (reference 48.7 mm), with F_tan (corrected, D2.23) {:?} at {:.2} mm with clearance {:.2} mm (reference 3.1 mm); on the {} local-minima scenes APF + tangential converges on {}, plain APF on {} ({baseline_note}); neither potential field reaches the goal on: {}",
                 check36_plain.report.status,
@@ -1427,7 +1395,7 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
             "median_time_ms": r.time_ms,
         })).collect::<Vec<_>>(),
         "rrt": {"seed": SEED, "trials": rrt_trials},
-        "claims": claims.iter().map(Claim::to_json).collect::<Vec<_>>(),
+        "claims": claims,
         "errata": errata,
     });
     write_json(&dir.join("summary.json"), &summary)?;

@@ -4,7 +4,7 @@
 
 use crate::figures::{Panel, Series, panels};
 use crate::output::{write_atomic, write_json};
-use crate::reproduce::{Budget, Claim, Experiment};
+use crate::reproduce::{Budget, Claim, Experiment, verdict};
 use modex_sim::RunStatus;
 use modex_sim::monte_carlo::{MonteCarloRun, SingleLinkMonteCarlo, SingleLinkMonteCarloConfig};
 use serde_json::json;
@@ -142,11 +142,7 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
         Claim::new(
             "E8-C1-mc",
             "BELBIC-SMC gives smaller tracking errors than SMC, robustly over the uncertainty",
-            if smaller_error == draws as usize {
-                "reproduced"
-            } else {
-                "not reproduced"
-            },
+            verdict::reproduced_if(smaller_error == draws as usize),
             format!(
                 "law B has a smaller last-cycle RMS error than SMC on every joint in {smaller_error}/{draws} draws"
             ),
@@ -154,11 +150,7 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
         Claim::new(
             "E8-C3-mc",
             "BELBIC-SMC chatters less than SMC, robustly over the uncertainty",
-            if less_chatter == draws as usize {
-                "reproduced under stated assumptions"
-            } else {
-                "not reproduced"
-            },
+            verdict::under_assumptions_if(less_chatter == draws as usize),
             format!(
                 "law B (the sign-consistent variant) has less input variation than SMC on every joint in {less_chatter}/{draws} draws"
             ),
@@ -166,11 +158,7 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
         Claim::new(
             "E8-lawA-mc",
             "the literal BELBIC-SMC law is stable under the stated uncertainty",
-            if law_a_done == draws as usize {
-                "reproduced"
-            } else {
-                "not reproduced"
-            },
+            verdict::reproduced_if(law_a_done == draws as usize),
             format!("law A completed {law_a_done}/{draws} draws (the others diverged)"),
         ),
     ];
@@ -181,7 +169,7 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
         "tasks": runs.len(),
         "wall_time_s": seconds,
         "controllers": stats,
-        "claims": claims.iter().map(Claim::to_json).collect::<Vec<_>>(),
+        "claims": claims,
     });
     write_json(&dir.join("summary.json"), &summary)?;
     let mut md = format!(

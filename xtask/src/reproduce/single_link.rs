@@ -4,7 +4,7 @@
 
 use crate::figures::{Panel, Series, panels};
 use crate::output::{write_atomic, write_json};
-use crate::reproduce::{Budget, Claim, Experiment};
+use crate::reproduce::{Budget, Claim, Experiment, verdict};
 use modex_dynamics::perturb::{ParameterFactors, perturbed_model};
 use modex_kinematics::Model;
 use modex_sim::e8::{self, CONTROLLERS, DURATION, PERIOD, options};
@@ -227,7 +227,7 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
         .map(|s| modex_sim::metrics::variation_near_events(s, ts, 0.5 * PERIOD, REVERSAL_WINDOW))
         .collect();
     let c4 = conc.iter().all(|(share, time)| *share > 2.0 * time);
-    let verdict = |b: bool| if b { "reproduced" } else { "not reproduced" };
+    let verdict = |b: bool| verdict::reproduced_if(b);
     let law_a_diverged = !law_a.completed();
     let mc_law_a_diverged = mc
         .iter()
@@ -238,11 +238,7 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
             "E8-C1",
             "BELBIC-SMC gives smaller tracking errors than SMC (Fig. 16)",
             // Only law B (a deviation) completes, so a success could only be under assumptions.
-            if c1 {
-                "reproduced under stated assumptions"
-            } else {
-                "not reproduced"
-            },
+            verdict::under_assumptions_if(c1),
             format!(
                 "last-cycle RMS(e): SMC {}, law B {}, law A {}",
                 fmt3(&|j| last(smc, j)),
@@ -257,11 +253,7 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
         Claim::new(
             "E8-C2",
             "BELBIC-SMC starts with larger errors that converge to zero through learning; SMC's do not converge",
-            if c2_larger_start && c2_converge && c2_smc_stuck {
-                "reproduced under stated assumptions"
-            } else {
-                "not reproduced"
-            },
+            verdict::under_assumptions_if(c2_larger_start && c2_converge && c2_smc_stuck),
             format!(
                 "law B first/last-cycle RMS {} → {}; SMC {} → {}; larger start: {c2_larger_start}, law B converges (last < 0.1·first): {c2_converge}, SMC stuck (last > 0.5·first on a joint): {c2_smc_stuck}{}",
                 fmt3(&|j| first(law_b, j)),
@@ -278,11 +270,7 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
         Claim::new(
             "E8-C3",
             "BELBIC-SMC chatters less than SMC (Fig. 17)",
-            if c3 {
-                "reproduced under stated assumptions"
-            } else {
-                "not reproduced"
-            },
+            verdict::under_assumptions_if(c3),
             format!(
                 "TV of the robust input per s: SMC {}, law B {} (law B is the sign-consistent variant; law A diverges); boundary-layer SMC {}; power above 50 Hz SMC {}, law B {}",
                 fmt3(&|j| smc.joints[j].robust_tv_rate),
@@ -295,11 +283,7 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
         Claim::new(
             "E8-C4",
             "BELBIC-SMC issues large inputs only at direction reversals (t = 1.25k s)",
-            if c4 {
-                "reproduced under stated assumptions"
-            } else {
-                "not reproduced"
-            },
+            verdict::under_assumptions_if(c4),
             format!(
                 "share of law B's input variation within ±{REVERSAL_WINDOW} s of a reversal: ({:.2}, {:.2}, {:.2}) for windows covering {:.0} % of the time",
                 conc[0].0,
@@ -341,7 +325,7 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
         "settings": {"h": 1e-5, "duration_s": DURATION, "period_s": PERIOD, "worst_case": WORST_CASE, "disturbance": "eq. 78"},
         "worst_case": CONTROLLERS.iter().zip(&main).map(|(l, r)| json!({"controller": l, "metrics": metrics_json(r)})).collect::<Vec<_>>(),
         "monte_carlo": mc_summary,
-        "claims": claims.iter().map(Claim::to_json).collect::<Vec<_>>(),
+        "claims": claims,
     });
     write_json(&dir.join("summary.json"), &summary)?;
     let mut report = String::from(

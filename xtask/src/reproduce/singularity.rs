@@ -539,7 +539,7 @@ pub fn run(model: &Model, dir: &Path, budget: Budget) -> Result<Experiment, Stri
         "s2_instance": {"q": s2_q, "sigma_ratio": s2[5] / s2[0]},
         "home_sigma_ratio": home[5] / home[0],
         "sigma_min_over_theta3": slope,
-        "claims": claims.iter().map(Claim::to_json).collect::<Vec<_>>(),
+        "claims": claims,
     });
     write_json(&dir.join("summary.json"), &summary)?;
     let mut report = String::from(

@@ -5,7 +5,7 @@
 
 use crate::figures::{GridPanel, grid_panels};
 use crate::output::{write_atomic, write_json};
-use crate::reproduce::{Budget, Claim, Experiment};
+use crate::reproduce::{Budget, Claim, Experiment, verdict};
 use glam::DVec3;
 use modex_kinematics::analysis::workspace::{
     Occupancy, Plane, VolumeEstimate, projection, rotated_iou, sample_tool_positions,
@@ -284,7 +284,6 @@ pub fn run(model: &Model, dir: &Path, budget: Budget) -> Result<Experiment, Stri
     write_atomic(&dir.join("arms.csv"), csv.as_bytes())?;
 
     let rel = |v: f64, a: f64| (v - a) / a;
-    let verdict = |ok: bool, yes: &'static str| if ok { yes } else { "not reproduced" };
     let shapes_ok =
         sphere_residual < 1e-9 && arc_off_plane < 1e-12 && (cap_angle - 45.0).abs() < 0.5;
     // SPEC check 47: within 5 % of the analytic volume.
@@ -297,7 +296,7 @@ pub fn run(model: &Model, dir: &Path, budget: Budget) -> Result<Experiment, Stri
         Claim::new(
             "E6-shapes",
             "one module's workspace progresses arc (pitch) → hemispherical shell (pitch + roll) → cylinder-like solid (all three) (Fig. 18)",
-            verdict(shapes_ok, "reproduced under stated assumptions"),
+            verdict::under_assumptions_if(shapes_ok),
             format!(
                 "arc and shell lie on the r = 180 mm sphere to {sphere_residual:.1e} m, the arc in the x-z plane to {arc_off_plane:.1e} m; the shell is a cap of half-angle {cap_angle:.2}° (not a full hemisphere); the solid is the cap swept along the 30 mm stroke"
             ),
@@ -305,7 +304,7 @@ pub fn run(model: &Model, dir: &Path, budget: Budget) -> Result<Experiment, Stri
         Claim::new(
             "E6-volume",
             "module workspace volume 0.5πr²·stroke (closed form W(1), Reading G)",
-            verdict(volume_ok, "reproduced"),
+            verdict::reproduced_if(volume_ok),
             format!(
                 "r = 40 mm: {:.2} cm³ (1 mm voxels, N = {}) vs {:.2} cm³ ({:+.1} %); r = 180 mm: {:.0} cm³ (2 mm voxels, N = {}) vs {:.0} cm³ ({:+.1} %)",
                 v40.volume * 1e6,
@@ -321,7 +320,7 @@ pub fn run(model: &Model, dir: &Path, budget: Budget) -> Result<Experiment, Stri
         Claim::new(
             "E7-symmetric-module",
             "the 3-DOF module's workspace is symmetric about its axis, a JPL 2-DOF link's is not (Fig. 19)",
-            verdict(symmetric_ok, "reproduced"),
+            verdict::reproduced_if(symmetric_ok),
             format!(
                 "x-y IoU under a 45° rotation (5 mm pixels): module {module_iou:.3}, JPL link {jpl_link_iou:.3}"
             ),
@@ -329,7 +328,7 @@ pub fn run(model: &Model, dir: &Path, budget: Budget) -> Result<Experiment, Stri
         Claim::new(
             "E7-smaller",
             "the proposed arm's workspace is smaller than the JPL serpentine arm's",
-            verdict(smaller_ok, "reproduced"),
+            verdict::reproduced_if(smaller_ok),
             format!(
                 "{:.0} cm³ vs {:.0} cm³ (5 mm voxels, N = {arm_samples}; converged: {} / {}; the JPL volume still grows with N: {:.0} at 2N)",
                 ours.volume.volume * 1e6,
@@ -342,7 +341,7 @@ pub fn run(model: &Model, dir: &Path, budget: Budget) -> Result<Experiment, Stri
         Claim::new(
             "E7-xy",
             "the x-y projections are similar and elliptic, but only the proposed one is fully symmetric about z",
-            verdict(xy_ok, "reproduced under stated assumptions"),
+            verdict::under_assumptions_if(xy_ok),
             format!(
                 "IoU at 15/30/45°: proposed {:.3}/{:.3}/{:.3}, JPL {:.3}/{:.3}/{:.3}; the proposed projection is a disc (exactly axisymmetric: ξ2 rotates about z0), so 'elliptic' can only describe the JPL one; x-y areas {:.0} vs {:.0} cm²",
                 ours.iou[0],
@@ -358,7 +357,7 @@ pub fn run(model: &Model, dir: &Path, budget: Budget) -> Result<Experiment, Stri
         Claim::new(
             "E7-yz",
             "the proposed y-z projection is smaller but generally symmetric",
-            verdict(yz_ok, "reproduced"),
+            verdict::reproduced_if(yz_ok),
             format!(
                 "y-z areas {:.0} vs {:.0} cm²; mirror IoU (y → −y, 5 mm pixels) proposed {:.3}, JPL {:.3}",
                 ours.areas[2] * 1e4,
@@ -387,7 +386,7 @@ pub fn run(model: &Model, dir: &Path, budget: Budget) -> Result<Experiment, Stri
         "proposed": arm_json(&ours),
         "jpl": arm_json(&theirs),
         "settings": {"arm_samples": arm_samples, "arm_voxel_m": ARM_VOXEL, "figure_pixel_m": FIGURE_PIXEL, "area_pixel_m": AREA_PIXEL, "iou_pixel_m": IOU_PIXEL},
-        "claims": claims.iter().map(Claim::to_json).collect::<Vec<_>>(),
+        "claims": claims,
     });
     write_json(&dir.join("summary.json"), &summary)?;
     let mut report = String::from(
