@@ -4,8 +4,8 @@
 //! the convergence rule, the three projections (Fig. 20) and the axisymmetry IoU.
 
 use crate::figures::{GridPanel, grid_panels};
-use crate::output::{write_atomic, write_json};
-use crate::reproduce::{Budget, Claim, Experiment, verdict};
+use crate::output::write_atomic;
+use crate::reproduce::{Claim, Config, Error, Outcome, verdict};
 use glam::DVec3;
 use modex_kinematics::analysis::workspace::{
     Occupancy, Plane, VolumeEstimate, projection, rotated_iou, sample_tool_positions,
@@ -15,7 +15,7 @@ use modex_kinematics::module::defaults;
 use modex_kinematics::{Model, RobotDescription, tool_pose};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use serde_json::{Value, json};
+use serde::Serialize;
 use std::f64::consts::PI;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -125,25 +125,154 @@ fn grid(title: &str, occ: &Occupancy) -> GridPanel {
     }
 }
 
-fn estimate_json(v: &VolumeEstimate) -> Value {
-    json!({
-        "samples": v.samples, "voxel_m": v.voxel, "volume_cm3": v.volume * 1e6,
-        "volume_2n_cm3": v.volume_double_samples * 1e6, "volume_half_voxel_cm3": v.volume_half_voxel * 1e6,
-        "relative_change_samples": v.relative_change_samples, "relative_change_voxel": v.relative_change_voxel,
-        "converged": v.converged,
-    })
+/// E6 and E7's result: the module's shape checks and volumes, and the two arms' volumes,
+/// projections and symmetry metrics.
+#[derive(Clone, Debug, Serialize)]
+pub struct WorkspaceStudy {
+    /// The seed of every sample.
+    pub seed: u64,
+    /// E6: one module.
+    pub module: ModuleWorkspace,
+    /// E7: the proposed 7-DOF arm.
+    pub proposed: ArmWorkspace,
+    /// E7: the JPL-type serpentine arm.
+    pub jpl: ArmWorkspace,
+    /// Sample counts and pixel sizes.
+    pub settings: WorkspaceSettings,
+    /// E6 and E7's claims.
+    pub claims: Vec<Claim>,
+    /// The point clouds Figs. 18–19 draw (not in the summary).
+    #[serde(skip)]
+    pub clouds: ModuleClouds,
 }
 
-struct ArmResult {
-    name: String,
-    volume: VolumeEstimate,
-    iou: Vec<f64>,
-    areas: [f64; 3],
-    mirror_yz: f64,
-    projections: Vec<Occupancy>,
+/// E6: one module's shape and volume against the closed form.
+#[derive(Clone, Debug, Serialize)]
+pub struct ModuleWorkspace {
+    /// r = 40 mm.
+    pub r40: ModuleVolume,
+    /// r = 180 mm.
+    pub r180: ModuleVolume,
+    /// max distance of the arc and shell samples from the r = 180 mm sphere (m).
+    pub sphere_residual_m: f64,
+    /// max distance of the pitch-only arc from the x–z plane (m).
+    pub arc_off_plane_m: f64,
+    /// The cap's largest polar angle (deg).
+    pub cap_half_angle_deg: f64,
+    /// x–y IoU of the module's workspace under a 45° rotation.
+    pub iou45_module: f64,
+    /// The same for one JPL 2-DOF link.
+    pub iou45_jpl_link: f64,
 }
 
-fn arm(name: &str, model: &Model, samples: usize) -> Result<ArmResult, String> {
+/// A module's sampled volume and the closed form 0.5πr²·stroke.
+#[derive(Clone, Debug, Serialize)]
+pub struct ModuleVolume {
+    /// The sampled estimate.
+    pub volume: VolumeSummary,
+    /// The closed form (cm³).
+    pub analytic_cm3: f64,
+}
+
+/// A volume estimate with its convergence rule, in cm³.
+#[derive(Clone, Debug, Serialize)]
+pub struct VolumeSummary {
+    /// Samples N.
+    pub samples: usize,
+    /// Voxel edge (m).
+    pub voxel_m: f64,
+    /// Volume at N samples.
+    pub volume_cm3: f64,
+    /// Volume at 2N.
+    pub volume_2n_cm3: f64,
+    /// Volume at half the voxel edge.
+    pub volume_half_voxel_cm3: f64,
+    /// Relative change N → 2N.
+    pub relative_change_samples: f64,
+    /// Relative change h → h/2.
+    pub relative_change_voxel: f64,
+    /// Whether both changes are within the rule's tolerance.
+    pub converged: bool,
+}
+
+impl From<&VolumeEstimate> for VolumeSummary {
+    fn from(v: &VolumeEstimate) -> Self {
+        Self {
+            samples: v.samples,
+            voxel_m: v.voxel,
+            volume_cm3: v.volume * 1e6,
+            volume_2n_cm3: v.volume_double_samples * 1e6,
+            volume_half_voxel_cm3: v.volume_half_voxel * 1e6,
+            relative_change_samples: v.relative_change_samples,
+            relative_change_voxel: v.relative_change_voxel,
+            converged: v.converged,
+        }
+    }
+}
+
+/// One 7-DOF arm's workspace.
+#[derive(Clone, Debug, Serialize)]
+pub struct ArmWorkspace {
+    /// The arm.
+    #[serde(skip)]
+    pub name: String,
+    /// Its volume.
+    pub volume: VolumeSummary,
+    /// The rotation angles of the IoU (deg).
+    pub iou_angles_deg: [f64; 3],
+    /// x–y IoU under each rotation.
+    pub iou: Vec<f64>,
+    /// Projected areas (cm²).
+    pub projected_area_cm2: ProjectedAreas,
+    /// y–z IoU under the mirror y → −y.
+    pub mirror_iou_yz: f64,
+    /// The x–y, x–z, y–z projections Fig. 20 draws (not in the summary).
+    #[serde(skip)]
+    pub projections: Vec<Occupancy>,
+}
+
+/// Areas of the three projections (cm²).
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct ProjectedAreas {
+    /// x–y.
+    pub xy: f64,
+    /// x–z.
+    pub xz: f64,
+    /// y–z.
+    pub yz: f64,
+}
+
+/// Sample counts and pixel sizes of E7.
+#[derive(Clone, Debug, Serialize)]
+pub struct WorkspaceSettings {
+    /// Samples per arm.
+    pub arm_samples: usize,
+    /// Voxel edge of the arm volumes (m).
+    pub arm_voxel_m: f64,
+    /// Pixel edge of the figures (m).
+    pub figure_pixel_m: f64,
+    /// Pixel edge of the areas (m).
+    pub area_pixel_m: f64,
+    /// Pixel edge of the IoU (m).
+    pub iou_pixel_m: f64,
+}
+
+/// The tool positions Figs. 18–19 draw.
+#[derive(Clone, Debug, Default)]
+pub struct ModuleClouds {
+    /// A classic 1-DOF link.
+    pub one_dof: Vec<DVec3>,
+    /// The module with pitch only.
+    pub pitch_only: Vec<DVec3>,
+    /// Pitch and roll.
+    pub shell: Vec<DVec3>,
+    /// All three joints.
+    pub solid: Vec<DVec3>,
+    /// One JPL 2-DOF link.
+    pub jpl_link: Vec<DVec3>,
+}
+
+fn arm(name: &str, model: &Model, samples: usize) -> Result<ArmWorkspace, String> {
     let e = |x: modex_kinematics::KinematicsError| x.to_string();
     let volume = volume_with_convergence(model, samples, ARM_VOXEL, SEED).map_err(e)?;
     let points = sample_tool_positions(model, samples, SEED).map_err(e)?;
@@ -162,26 +291,31 @@ fn arm(name: &str, model: &Model, samples: usize) -> Result<ArmResult, String> {
         .map(|&p| projection(&points, p, FIGURE_PIXEL))
         .collect::<Result<Vec<_>, _>>()
         .map_err(e)?;
-    Ok(ArmResult {
+    Ok(ArmWorkspace {
         name: name.into(),
-        volume,
+        volume: VolumeSummary::from(&volume),
+        iou_angles_deg: IOU_ANGLES_DEG,
         iou,
-        areas,
-        mirror_yz: modex_kinematics::analysis::workspace::mirror_iou_yz(&points, IOU_PIXEL)
+        projected_area_cm2: ProjectedAreas {
+            xy: areas[0] * 1e4,
+            xz: areas[1] * 1e4,
+            yz: areas[2] * 1e4,
+        },
+        mirror_iou_yz: modex_kinematics::analysis::workspace::mirror_iou_yz(&points, IOU_PIXEL)
             .map_err(|e| e.to_string())?,
         projections,
     })
 }
 
-/// Runs E6 and E7; `model` is the proposed 7-DOF arm.
-pub fn run(model: &Model, dir: &Path, budget: Budget) -> Result<Experiment, String> {
-    let arm_samples = budget.pick(ARM_SAMPLES, 20_000);
-    let module_samples = budget.pick(MODULE_SAMPLES, 20_000);
-    let e = |x: modex_kinematics::KinematicsError| x.to_string();
+/// Runs E6 and E7; the configuration's robot is the proposed 7-DOF arm.
+pub fn run(config: &Config) -> Result<WorkspaceStudy, Error> {
+    let model = &config.robot;
+    let arm_samples = config.budget.pick(ARM_SAMPLES, 20_000);
+    let module_samples = config.budget.pick(MODULE_SAMPLES, 20_000);
     // E6: one module, r = 40 mm and 180 mm; stroke, roll and pitch from the defaults.
     let module40 = single_module(0.040)?;
     let module180 = single_module(0.180)?;
-    let rigid = crate::robots::model("rigid-1dof")?;
+    let rigid = crate::robots::model("rigid-1dof").map_err(Error::Input)?;
     let pitch_only = sample_subset(&module180, &[false, false, true], FIGURE_POINTS, 1)?;
     let shell = sample_subset(&module180, &[false, true, true], FIGURE_POINTS, 2)?;
     let solid = sample_subset(&module180, &[true, true, true], FIGURE_POINTS, 3)?;
@@ -203,85 +337,19 @@ pub fn run(model: &Model, dir: &Path, budget: Budget) -> Result<Experiment, Stri
         })
         .fold(0.0, f64::max);
     let stroke = defaults::STROKE;
-    let v40 = volume_with_convergence(&module40, module_samples, MODULE_VOXEL, SEED).map_err(e)?;
-    let v180 = volume_with_convergence(&module180, arm_samples, 0.002, SEED).map_err(e)?;
+    let v40 = volume_with_convergence(&module40, module_samples, MODULE_VOXEL, SEED)?;
+    let v180 = volume_with_convergence(&module180, arm_samples, 0.002, SEED)?;
     let analytic = |r: f64| 0.5 * PI * r * r * stroke;
-    grid_panels(
-        &dir.join("fig18_module_workspace.svg"),
-        "Fig. 18: 1-DOF link vs 3-DOF link (r = 180 mm, stroke 30 mm, pitch ±45°)",
-        &[
-            cloud("(a) 1-DOF link: pitch only (arc)", &one_dof, Plane::Xz)?,
-            cloud("(a') 3-DOF link, pitch only", &pitch_only, Plane::Xz)?,
-            cloud("(b) pitch + roll: spherical cap", &shell, Plane::Xz)?,
-            cloud("(c) all three: solid", &solid, Plane::Xz)?,
-            cloud("(b) top view", &shell, Plane::Xy)?,
-            cloud("(c) top view", &solid, Plane::Xy)?,
-        ],
-        3,
-    )?;
-    // Fig. 19: one 3-DOF module against one JPL 2-DOF link (both r = 180 mm).
+    // Fig. 19's JPL 2-DOF link (r = 180 mm like the module).
     let jpl_link = single_jpl_link()?;
     let jpl_cloud = sample_subset(&jpl_link, &[true, true], FIGURE_POINTS, 5)?;
-    grid_panels(
-        &dir.join("fig19_module_vs_jpl_link.svg"),
-        "Fig. 19: 3-DOF module (symmetric) vs JPL 2-DOF link (asymmetric), r = 180 mm",
-        &[
-            cloud("3-DOF module, top view", &solid, Plane::Xy)?,
-            cloud("JPL 2-DOF link, top view", &jpl_cloud, Plane::Xy)?,
-            cloud("3-DOF module, x-z", &solid, Plane::Xz)?,
-            cloud("JPL 2-DOF link, x-z", &jpl_cloud, Plane::Xz)?,
-        ],
-        2,
-    )?;
-    let module_iou = rotated_iou(&solid, IOU_PIXEL, 45f64.to_radians()).map_err(e)?;
-    let jpl_link_iou = rotated_iou(&jpl_cloud, IOU_PIXEL, 45f64.to_radians()).map_err(e)?;
+    let module_iou = rotated_iou(&solid, IOU_PIXEL, 45f64.to_radians())?;
+    let jpl_link_iou = rotated_iou(&jpl_cloud, IOU_PIXEL, 45f64.to_radians())?;
 
     // E7: the two 7-DOF arms.
-    let jpl = crate::robots::model("jpl-serpentine")?;
+    let jpl = crate::robots::model("jpl-serpentine").map_err(Error::Input)?;
     let ours = arm("proposed", model, arm_samples)?;
     let theirs = arm("jpl-serpentine", &jpl, arm_samples)?;
-    let planes = ["x-y", "x-z", "y-z"];
-    let mut panels = Vec::new();
-    for (k, p) in planes.iter().enumerate() {
-        panels.push(grid(
-            &format!("({}) JPL serpentine, {p}", ["a", "b", "c"][k]),
-            &theirs.projections[k],
-        ));
-    }
-    for (k, p) in planes.iter().enumerate() {
-        panels.push(grid(
-            &format!("({}) proposed arm, {p}", ["d", "e", "f"][k]),
-            &ours.projections[k],
-        ));
-    }
-    grid_panels(
-        &dir.join("fig20_projections.svg"),
-        "Fig. 20: workspace projections (N = 1e6, 2 mm pixels)",
-        &panels,
-        3,
-    )?;
-    let mut csv = String::from(
-        "arm,volume_cm3,volume_2n_cm3,volume_half_voxel_cm3,converged,iou_15,iou_30,iou_45,area_xy_cm2,area_xz_cm2,area_yz_cm2,mirror_iou_yz\n",
-    );
-    for a in [&ours, &theirs] {
-        let _ = writeln!(
-            csv,
-            "{},{:.3},{:.3},{:.3},{},{:.5},{:.5},{:.5},{:.3},{:.3},{:.3},{:.5}",
-            a.name,
-            a.volume.volume * 1e6,
-            a.volume.volume_double_samples * 1e6,
-            a.volume.volume_half_voxel * 1e6,
-            a.volume.converged,
-            a.iou[0],
-            a.iou[1],
-            a.iou[2],
-            a.areas[0] * 1e4,
-            a.areas[1] * 1e4,
-            a.areas[2] * 1e4,
-            a.mirror_yz
-        );
-    }
-    write_atomic(&dir.join("arms.csv"), csv.as_bytes())?;
 
     let rel = |v: f64, a: f64| (v - a) / a;
     let shapes_ok =
@@ -289,9 +357,10 @@ pub fn run(model: &Model, dir: &Path, budget: Budget) -> Result<Experiment, Stri
     // SPEC check 47: within 5 % of the analytic volume.
     let volume_ok = rel(v40.volume, analytic(0.04)).abs() <= 0.05;
     let symmetric_ok = module_iou > jpl_link_iou && module_iou >= 0.97;
-    let smaller_ok = ours.volume.volume < theirs.volume.volume;
+    let smaller_ok = ours.volume.volume_cm3 < theirs.volume.volume_cm3;
     let xy_ok = ours.iou[2] >= 0.97 && ours.iou[2] > theirs.iou[2];
-    let yz_ok = ours.areas[2] < theirs.areas[2] && ours.mirror_yz >= 0.9;
+    let yz_ok =
+        ours.projected_area_cm2.yz < theirs.projected_area_cm2.yz && ours.mirror_iou_yz >= 0.9;
     let claims = vec![
         Claim::new(
             "E6-shapes",
@@ -331,11 +400,11 @@ pub fn run(model: &Model, dir: &Path, budget: Budget) -> Result<Experiment, Stri
             verdict::reproduced_if(smaller_ok),
             format!(
                 "{:.0} cm³ vs {:.0} cm³ (5 mm voxels, N = {arm_samples}; converged: {} / {}; the JPL volume still grows with N: {:.0} at 2N)",
-                ours.volume.volume * 1e6,
-                theirs.volume.volume * 1e6,
+                ours.volume.volume_cm3,
+                theirs.volume.volume_cm3,
                 ours.volume.converged,
                 theirs.volume.converged,
-                theirs.volume.volume_double_samples * 1e6
+                theirs.volume.volume_2n_cm3
             ),
         ),
         Claim::new(
@@ -350,8 +419,8 @@ pub fn run(model: &Model, dir: &Path, budget: Budget) -> Result<Experiment, Stri
                 theirs.iou[0],
                 theirs.iou[1],
                 theirs.iou[2],
-                ours.areas[0] * 1e4,
-                theirs.areas[0] * 1e4
+                ours.projected_area_cm2.xy,
+                theirs.projected_area_cm2.xy
             ),
         ),
         Claim::new(
@@ -360,67 +429,196 @@ pub fn run(model: &Model, dir: &Path, budget: Budget) -> Result<Experiment, Stri
             verdict::reproduced_if(yz_ok),
             format!(
                 "y-z areas {:.0} vs {:.0} cm²; mirror IoU (y → −y, 5 mm pixels) proposed {:.3}, JPL {:.3}",
-                ours.areas[2] * 1e4,
-                theirs.areas[2] * 1e4,
-                ours.mirror_yz,
-                theirs.mirror_yz
+                ours.projected_area_cm2.yz,
+                theirs.projected_area_cm2.yz,
+                ours.mirror_iou_yz,
+                theirs.mirror_iou_yz
             ),
         ),
     ];
-    let arm_json = |a: &ArmResult| {
-        json!({
-            "volume": estimate_json(&a.volume), "iou_angles_deg": IOU_ANGLES_DEG, "iou": a.iou,
-            "projected_area_cm2": {"xy": a.areas[0] * 1e4, "xz": a.areas[1] * 1e4, "yz": a.areas[2] * 1e4},
-            "mirror_iou_yz": a.mirror_yz,
-        })
-    };
-    let summary = json!({
-        "experiment": "workspace",
-        "seed": SEED,
-        "module": {
-            "r40": {"volume": estimate_json(&v40), "analytic_cm3": analytic(0.04) * 1e6},
-            "r180": {"volume": estimate_json(&v180), "analytic_cm3": analytic(0.18) * 1e6},
-            "sphere_residual_m": sphere_residual, "arc_off_plane_m": arc_off_plane, "cap_half_angle_deg": cap_angle,
-            "iou45_module": module_iou, "iou45_jpl_link": jpl_link_iou,
+    Ok(WorkspaceStudy {
+        seed: SEED,
+        module: ModuleWorkspace {
+            r40: ModuleVolume {
+                volume: VolumeSummary::from(&v40),
+                analytic_cm3: analytic(0.04) * 1e6,
+            },
+            r180: ModuleVolume {
+                volume: VolumeSummary::from(&v180),
+                analytic_cm3: analytic(0.18) * 1e6,
+            },
+            sphere_residual_m: sphere_residual,
+            arc_off_plane_m: arc_off_plane,
+            cap_half_angle_deg: cap_angle,
+            iou45_module: module_iou,
+            iou45_jpl_link: jpl_link_iou,
         },
-        "proposed": arm_json(&ours),
-        "jpl": arm_json(&theirs),
-        "settings": {"arm_samples": arm_samples, "arm_voxel_m": ARM_VOXEL, "figure_pixel_m": FIGURE_PIXEL, "area_pixel_m": AREA_PIXEL, "iou_pixel_m": IOU_PIXEL},
-        "claims": claims,
-    });
-    write_json(&dir.join("summary.json"), &summary)?;
-    let mut report = String::from(
-        "# E6–E7 — workspaces (Figs. 18–20)\n\n| arm | volume (cm³, N) | at 2N | at h/2 | converged | IoU 15/30/45° | areas xy/xz/yz (cm²) |\n|---|---|---|---|---|---|---|\n",
-    );
-    for a in [&ours, &theirs] {
+        proposed: ours,
+        jpl: theirs,
+        settings: WorkspaceSettings {
+            arm_samples,
+            arm_voxel_m: ARM_VOXEL,
+            figure_pixel_m: FIGURE_PIXEL,
+            area_pixel_m: AREA_PIXEL,
+            iou_pixel_m: IOU_PIXEL,
+        },
+        claims,
+        clouds: ModuleClouds {
+            one_dof,
+            pitch_only,
+            shell,
+            solid,
+            jpl_link: jpl_cloud,
+        },
+    })
+}
+
+impl Outcome for WorkspaceStudy {
+    const NAME: &'static str = "workspace";
+
+    fn claims(&self) -> &[Claim] {
+        &self.claims
+    }
+
+    fn seed(&self) -> Option<u64> {
+        Some(self.seed)
+    }
+
+    fn write_files(&self, dir: &Path) -> Result<(), String> {
+        let c = &self.clouds;
+        grid_panels(
+            &dir.join("fig18_module_workspace.svg"),
+            "Fig. 18: 1-DOF link vs 3-DOF link (r = 180 mm, stroke 30 mm, pitch ±45°)",
+            &[
+                cloud("(a) 1-DOF link: pitch only (arc)", &c.one_dof, Plane::Xz)?,
+                cloud("(a') 3-DOF link, pitch only", &c.pitch_only, Plane::Xz)?,
+                cloud("(b) pitch + roll: spherical cap", &c.shell, Plane::Xz)?,
+                cloud("(c) all three: solid", &c.solid, Plane::Xz)?,
+                cloud("(b) top view", &c.shell, Plane::Xy)?,
+                cloud("(c) top view", &c.solid, Plane::Xy)?,
+            ],
+            3,
+        )?;
+        grid_panels(
+            &dir.join("fig19_module_vs_jpl_link.svg"),
+            "Fig. 19: 3-DOF module (symmetric) vs JPL 2-DOF link (asymmetric), r = 180 mm",
+            &[
+                cloud("3-DOF module, top view", &c.solid, Plane::Xy)?,
+                cloud("JPL 2-DOF link, top view", &c.jpl_link, Plane::Xy)?,
+                cloud("3-DOF module, x-z", &c.solid, Plane::Xz)?,
+                cloud("JPL 2-DOF link, x-z", &c.jpl_link, Plane::Xz)?,
+            ],
+            2,
+        )?;
+        let (ours, theirs) = (&self.proposed, &self.jpl);
+        let planes = ["x-y", "x-z", "y-z"];
+        let mut panels = Vec::new();
+        for (k, p) in planes.iter().enumerate() {
+            panels.push(grid(
+                &format!("({}) JPL serpentine, {p}", ["a", "b", "c"][k]),
+                &theirs.projections[k],
+            ));
+        }
+        for (k, p) in planes.iter().enumerate() {
+            panels.push(grid(
+                &format!("({}) proposed arm, {p}", ["d", "e", "f"][k]),
+                &ours.projections[k],
+            ));
+        }
+        grid_panels(
+            &dir.join("fig20_projections.svg"),
+            "Fig. 20: workspace projections (N = 1e6, 2 mm pixels)",
+            &panels,
+            3,
+        )?;
+        let mut csv = String::from(
+            "arm,volume_cm3,volume_2n_cm3,volume_half_voxel_cm3,converged,iou_15,iou_30,iou_45,area_xy_cm2,area_xz_cm2,area_yz_cm2,mirror_iou_yz\n",
+        );
+        for a in [ours, theirs] {
+            let _ = writeln!(
+                csv,
+                "{},{:.3},{:.3},{:.3},{},{:.5},{:.5},{:.5},{:.3},{:.3},{:.3},{:.5}",
+                a.name,
+                a.volume.volume_cm3,
+                a.volume.volume_2n_cm3,
+                a.volume.volume_half_voxel_cm3,
+                a.volume.converged,
+                a.iou[0],
+                a.iou[1],
+                a.iou[2],
+                a.projected_area_cm2.xy,
+                a.projected_area_cm2.xz,
+                a.projected_area_cm2.yz,
+                a.mirror_iou_yz
+            );
+        }
+        write_atomic(&dir.join("arms.csv"), csv.as_bytes())?;
+        let mut report = String::from(
+            "# E6–E7 — workspaces (Figs. 18–20)\n\n| arm | volume (cm³, N) | at 2N | at h/2 | converged | IoU 15/30/45° | areas xy/xz/yz (cm²) |\n|---|---|---|---|---|---|---|\n",
+        );
+        for a in [ours, theirs] {
+            let _ = writeln!(
+                report,
+                "| {} | {:.0} | {:.0} | {:.0} | {} | {:.3}/{:.3}/{:.3} | {:.0}/{:.0}/{:.0} |",
+                a.name,
+                a.volume.volume_cm3,
+                a.volume.volume_2n_cm3,
+                a.volume.volume_half_voxel_cm3,
+                a.volume.converged,
+                a.iou[0],
+                a.iou[1],
+                a.iou[2],
+                a.projected_area_cm2.xy,
+                a.projected_area_cm2.xz,
+                a.projected_area_cm2.yz
+            );
+        }
+        let m = &self.module;
         let _ = writeln!(
             report,
-            "| {} | {:.0} | {:.0} | {:.0} | {} | {:.3}/{:.3}/{:.3} | {:.0}/{:.0}/{:.0} |",
-            a.name,
-            a.volume.volume * 1e6,
-            a.volume.volume_double_samples * 1e6,
-            a.volume.volume_half_voxel * 1e6,
-            a.volume.converged,
-            a.iou[0],
-            a.iou[1],
-            a.iou[2],
-            a.areas[0] * 1e4,
-            a.areas[1] * 1e4,
-            a.areas[2] * 1e4
+            "\nSingle module (stroke 30 mm): r = 40 mm {:.2} cm³ vs analytic {:.2}; r = 180 mm {:.0} vs {:.0}.\nFigures: `fig18_module_workspace.svg`, `fig19_module_vs_jpl_link.svg`, `fig20_projections.svg`.",
+            m.r40.volume.volume_cm3,
+            m.r40.analytic_cm3,
+            m.r180.volume.volume_cm3,
+            m.r180.analytic_cm3
         );
+        write_atomic(&dir.join("report.md"), report.as_bytes())
     }
-    let _ = writeln!(
-        report,
-        "\nSingle module (stroke 30 mm): r = 40 mm {:.2} cm³ vs analytic {:.2}; r = 180 mm {:.0} vs {:.0}.\nFigures: `fig18_module_workspace.svg`, `fig19_module_vs_jpl_link.svg`, `fig20_projections.svg`.",
-        v40.volume * 1e6,
-        analytic(0.04) * 1e6,
-        v180.volume * 1e6,
-        analytic(0.18) * 1e6
-    );
-    write_atomic(&dir.join("report.md"), report.as_bytes())?;
-    Ok(Experiment {
-        name: "workspace".into(),
-        claims,
-        summary,
-    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::reproduce::{Budget, Verdict};
+
+    /// E6–E7 at the full sample counts (check 47 needs them): the module's arc and cap lie on their sphere, its volume is
+    /// within SPEC check 47's 5 % of 0.5πr²·stroke, it is axisymmetric where a JPL link is
+    /// not, and every verdict is the one its numbers give.
+    #[test]
+    fn e6_e7_shapes_volumes_and_symmetry() {
+        let r = run(&Config::new(Budget::Full).unwrap()).unwrap();
+        let m = &r.module;
+        assert!(m.sphere_residual_m < 1e-9 && m.arc_off_plane_m < 1e-12);
+        assert!(
+            (m.cap_half_angle_deg - 45.0).abs() < 0.5,
+            "{}",
+            m.cap_half_angle_deg
+        );
+        let rel = (m.r40.volume.volume_cm3 - m.r40.analytic_cm3) / m.r40.analytic_cm3;
+        assert!(rel.abs() <= 0.05, "r = 40 mm volume off by {rel}");
+        assert!(m.iou45_module > m.iou45_jpl_link);
+        assert_eq!(r.settings.arm_samples, ARM_SAMPLES);
+        assert_eq!(r.proposed.projections.len(), 3);
+        assert_eq!(r.clouds.solid.len(), FIGURE_POINTS);
+        let verdict = |id: &str| r.claims.iter().find(|c| c.id == id).unwrap().verdict;
+        assert_eq!(verdict("E6-volume"), Verdict::Reproduced);
+        assert_eq!(
+            verdict("E7-smaller") == Verdict::Reproduced,
+            r.proposed.volume.volume_cm3 < r.jpl.volume.volume_cm3
+        );
+        for a in [&r.proposed, &r.jpl] {
+            assert!(a.iou.iter().all(|x| (0.0..=1.0).contains(x)), "{:?}", a.iou);
+            assert!(a.projected_area_cm2.xy > 0.0 && a.mirror_iou_yz <= 1.0);
+        }
+    }
 }
