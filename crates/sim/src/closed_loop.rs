@@ -410,6 +410,7 @@ impl ClosedLoop {
     fn joint_metrics(&self) -> Vec<JointMetrics> {
         let duration = self.samples as f64 * self.ts;
         let m = self.samples.max(1) as f64;
+        let mut spectrum = metrics::PowerSpectrum::default();
         self.acc
             .iter()
             .enumerate()
@@ -428,7 +429,7 @@ impl ClosedLoop {
                 robust_power_above_50hz: self
                     .options
                     .keep_robust_series
-                    .then(|| metrics::power_fraction_above(&self.robust_series[i], self.ts, 50.0)),
+                    .then(|| spectrum.fraction_above(&self.robust_series[i], self.ts, 50.0)),
                 effort_rms: (a.effort_sq / m).sqrt(),
             })
             .collect()

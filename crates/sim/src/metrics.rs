@@ -83,34 +83,111 @@ pub fn sign_changes_per_second(u: &[f64], dt: f64) -> f64 {
 /// signal sampled every `dt`); 0 for a zero signal.
 #[must_use]
 pub fn power_fraction_above(u: &[f64], dt: f64, cutoff_hz: f64) -> f64 {
-    if u.is_empty() || !(dt > 0.0) {
-        return 0.0;
+    PowerSpectrum::default().fraction_above(u, dt, cutoff_hz)
+}
+
+/// [`power_fraction_above`] for many series: the FFT's buffers and twiddle table are kept
+/// between calls, and the table is rebuilt only when the padded length changes (the n/2
+/// sin/cos of a 2¹⁹-point table cost as much as a third of the transform).
+#[derive(Clone, Debug, Default)]
+pub struct PowerSpectrum {
+    n: usize,
+    twiddles: Vec<(f64, f64)>,
+    re: Vec<f64>,
+    im: Vec<f64>,
+    stage: Vec<(f64, f64)>,
+}
+
+impl PowerSpectrum {
+    /// Fraction of the power of `u` (sampled every `dt`) above `cutoff_hz`; the same number
+    /// as [`power_fraction_above`].
+    pub fn fraction_above(&mut self, u: &[f64], dt: f64, cutoff_hz: f64) -> f64 {
+        if u.len() < 2 || !(dt > 0.0) {
+            // One sample has only the DC bin, which is never above a cutoff.
+            return 0.0;
+        }
+        let n = u.len().next_power_of_two();
+        let df = 1.0 / (n as f64 * dt);
+        let (mut above, mut total) = (0.0, 0.0);
+        self.power(u, n, |k, p| {
+            // Bins k and n − k are the same |frequency|: `p` counts both.
+            total += p;
+            if k as f64 * df > cutoff_hz {
+                above += p;
+            }
+        });
+        if total > 0.0 { above / total } else { 0.0 }
     }
-    let n = u.len().next_power_of_two();
-    let mut re: Vec<f64> = u
-        .iter()
-        .copied()
-        .chain(std::iter::repeat(0.0))
-        .take(n)
-        .collect();
-    let mut im = vec![0.0; n];
-    fft(&mut re, &mut im);
-    let df = 1.0 / (n as f64 * dt);
-    let (mut above, mut total) = (0.0, 0.0);
-    for k in 0..n {
-        // Bin k and bin n − k are the same |frequency|.
-        let f = k.min(n - k) as f64 * df;
-        let p = re[k] * re[k] + im[k] * im[k];
-        total += p;
-        if f > cutoff_hz {
-            above += p;
+
+    /// The power spectrum |X_k|² of `u` zero-padded to `n` (a power of two, ≥ 2), for
+    /// k = 0..=n/2, each passed to `bin(k, p)` with p = |X_k|² + |X_{n−k}|² (one term for k = 0
+    /// and n/2).
+    ///
+    /// A real signal's spectrum from one complex FFT of half the length: z_m = u_{2m} +
+    /// i u_{2m+1}, Z = FFT_{n/2}(z), then X_k = E_k + W_n^k O_k with E_k = (Z_k + Z̄_{n/2−k})/2
+    /// and O_k = (Z_k − Z̄_{n/2−k})/(2i). Half the butterflies and half the memory of the padded
+    /// complex transform, and one table of n/2 twiddles serves every stage.
+    fn power(&mut self, u: &[f64], n: usize, mut bin: impl FnMut(usize, f64)) {
+        if self.n != n {
+            self.n = n;
+            self.twiddles = twiddle_table(n);
+        }
+        let half = n / 2;
+        let sample = |i: usize| u.get(i).copied().unwrap_or(0.0);
+        self.re.clear();
+        self.re.extend((0..half).map(|m| sample(2 * m)));
+        self.im.clear();
+        self.im.extend((0..half).map(|m| sample(2 * m + 1)));
+        fft_with(
+            &mut self.re,
+            &mut self.im,
+            &self.twiddles,
+            2,
+            &mut self.stage,
+        );
+        let (re, im) = (&self.re, &self.im);
+        for k in 0..=half {
+            let (zr, zi) = (re[k % half], im[k % half]);
+            let (cr, ci) = (re[(half - k) % half], -im[(half - k) % half]);
+            let (er, ei) = (0.5 * (zr + cr), 0.5 * (zi + ci));
+            // (Z − conj)/(2i) = (−i/2)(Z − conj).
+            let (or, oi) = (0.5 * (zi - ci), -0.5 * (zr - cr));
+            let (s, c) = if k < half {
+                self.twiddles[k]
+            } else {
+                (0.0, -1.0)
+            };
+            let (xr, xi) = (er + c * or - s * oi, ei + c * oi + s * or);
+            let p = xr * xr + xi * xi;
+            bin(k, if k == 0 || k == half { p } else { 2.0 * p });
         }
     }
-    if total > 0.0 { above / total } else { 0.0 }
+}
+
+/// (sin, cos) of −2πk/n for k < n/2: the twiddles of an n-point FFT's last stage. A stage of
+/// length `len` uses every (n/len)-th: −2π/len·k and −2π/n·(k·n/len) differ by a power-of-two
+/// scaling, so they are the same numbers.
+fn twiddle_table(n: usize) -> Vec<(f64, f64)> {
+    let angle = -2.0 * std::f64::consts::PI / n as f64;
+    (0..n / 2).map(|k| (angle * k as f64).sin_cos()).collect()
 }
 
 /// In-place iterative radix-2 FFT (length a power of two).
+#[cfg(test)]
 fn fft(re: &mut [f64], im: &mut [f64]) {
+    let twiddles = twiddle_table(re.len().max(2));
+    fft_with(re, im, &twiddles, 1, &mut Vec::new());
+}
+
+/// [`fft`] with the twiddles of an FFT `stride` times longer (`twiddle_table(stride · n)`);
+/// `stage` is scratch.
+fn fft_with(
+    re: &mut [f64],
+    im: &mut [f64],
+    twiddles: &[(f64, f64)],
+    stride: usize,
+    stage: &mut Vec<(f64, f64)>,
+) {
     let n = re.len();
     let mut j = 0;
     for i in 1..n {
@@ -125,16 +202,15 @@ fn fft(re: &mut [f64], im: &mut [f64]) {
             im.swap(i, j);
         }
     }
-    // The twiddles of each stage once (the same expression as per butterfly, so the same
-    // bits): n sin/cos in all instead of n/2 · log₂ n.
-    let mut twiddles: Vec<(f64, f64)> = Vec::with_capacity(n / 2);
+    // Each stage's twiddles copied out contiguous: read with a stride inside the butterflies,
+    // the table's cache misses were a fifth of the transform.
     let mut len = 2;
     while len <= n {
-        let angle = -2.0 * std::f64::consts::PI / len as f64;
-        twiddles.clear();
-        twiddles.extend((0..len / 2).map(|k| (angle * k as f64).sin_cos()));
+        let step = stride * n / len;
+        stage.clear();
+        stage.extend(twiddles.iter().step_by(step).take(len / 2));
         for start in (0..n).step_by(len) {
-            for (k, &(s, c)) in twiddles.iter().enumerate() {
+            for (k, &(s, c)) in stage.iter().enumerate() {
                 let (a, b) = (start + k, start + k + len / 2);
                 let (tr, ti) = (re[b] * c - im[b] * s, re[b] * s + im[b] * c);
                 re[b] = re[a] - tr;
@@ -209,6 +285,40 @@ mod tests {
                 (re[f] - dr).abs() < 1e-12 && (im[f] - di).abs() < 1e-12,
                 "bin {f}"
             );
+        }
+    }
+
+    /// The real-input spectrum equals the direct DFT's |X_k|² + |X_{n−k}|², padding included.
+    #[test]
+    fn real_fft_power_equals_the_direct_dft() {
+        for len in [2usize, 3, 8, 50, 64] {
+            let n = len.next_power_of_two();
+            let x: Vec<f64> = (0..len)
+                .map(|k| ((k * 37 % 11) as f64 - 5.0) * 0.3)
+                .collect();
+            let direct = |f: usize| {
+                let (mut dr, mut di) = (0.0, 0.0);
+                for (k, v) in x.iter().enumerate() {
+                    let a = -2.0 * std::f64::consts::PI * (f * k) as f64 / n as f64;
+                    dr += v * a.cos();
+                    di += v * a.sin();
+                }
+                dr * dr + di * di
+            };
+            let mut seen = 0;
+            PowerSpectrum::default().power(&x, n, |k, p| {
+                let expected = if k == 0 || k == n / 2 {
+                    direct(k)
+                } else {
+                    direct(k) + direct(n - k)
+                };
+                assert!(
+                    (p - expected).abs() < 1e-10 * expected.max(1.0),
+                    "len {len}, bin {k}: {p} vs {expected}"
+                );
+                seen += 1;
+            });
+            assert_eq!(seen, n / 2 + 1);
         }
     }
 
