@@ -415,13 +415,13 @@ pub fn run(names: &[String], out: &Path, budget: Budget) -> Result<(), Error> {
         let dir = experiment_dir(out, name).map_err(Error::Output)?;
         let mut exp = match name {
             "kinematics" => write(&kinematics::run(&config)?, &dir, budget)?,
-            "dynamics" => dynamics::run(&robot, &dir, budget)?,
-            "design" => design::run(&dir, budget)?,
-            "singularity" => singularity::run(&robot, &dir, budget)?,
+            "dynamics" => write(&dynamics::run(&config)?, &dir, budget)?,
+            "design" => write(&design::run(&config)?, &dir, budget)?,
+            "singularity" => write(&singularity::run(&config)?, &dir, budget)?,
             "manipulability" => manipulability::run(&robot, &dir)?,
             "workspace" => workspace::run(&robot, &dir, budget)?,
             "single-link" => single_link::run(&dir, budget)?,
-            "robustness" => robustness::run(&dir, budget)?,
+            "robustness" => write(&robustness::run(&config)?, &dir, budget)?,
             "planning" => planning::run(&dir, budget)?,
             "case-study" => case_study::run(&dir, budget)?,
             other => {
