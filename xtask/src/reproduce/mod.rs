@@ -188,7 +188,7 @@ impl Config {
     }
 }
 
-/// A typed experiment result: serialised as its `summary.json`, written by [`Outcome::write`].
+/// A typed experiment result: serialised as its `summary.json`, written by [`write`].
 pub trait Outcome: Serialize {
     /// The experiment's name (its output folder).
     const NAME: &'static str;
@@ -405,7 +405,6 @@ pub fn run(names: &[String], out: &Path, budget: Budget) -> Result<(), Error> {
         names.iter().map(String::as_str).collect()
     };
     let config = Config::new(budget)?;
-    let robot = config.robot.clone();
     let run_start = std::time::Instant::now();
     let progress = crate::output::progress_bar(selected.len() as u64);
     let mut results = Vec::new();
