@@ -422,8 +422,8 @@ pub fn run(names: &[String], out: &Path, budget: Budget) -> Result<(), Error> {
             "workspace" => workspace::run(&robot, &dir, budget)?,
             "single-link" => single_link::run(&dir, budget)?,
             "robustness" => robustness::run(&dir, budget)?,
-            "planning" => planning::run(&dir, budget)?,
-            "case-study" => case_study::run(&dir, budget)?,
+            "planning" => write(&planning::run(&config)?, &dir, budget)?,
+            "case-study" => write(&case_study::run(&config)?, &dir, budget)?,
             other => {
                 return Err(Error::Input(format!(
                     "experiment `{other}` is listed but not wired"

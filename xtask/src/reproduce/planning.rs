@@ -6,8 +6,8 @@
 //! table on the local-minima scenes (tangential APF, plain APF, RRT-Connect).
 
 use crate::figures::{Panel, Series, line_plot, panels};
-use crate::output::{workspace_root, write_atomic, write_json};
-use crate::reproduce::{Budget, Claim, Experiment, verdict};
+use crate::output::{workspace_root, write_atomic};
+use crate::reproduce::{Claim, Config, Erratum, Error, Outcome, verdict};
 use glam::DVec3;
 use modex_kinematics::{Model, Obstacle, Scene, tool_pose};
 use modex_lie::{Se3, Twist, so3};
@@ -24,7 +24,7 @@ use modex_redundancy::{
 };
 use modex_sim::mission::{EventKind, Mission, StepRecorder};
 use modex_sim::{load_mission_file, run_mission};
-use serde_json::{Value, json};
+use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Instant;
@@ -39,12 +39,484 @@ pub const TIMING_REPETITIONS: usize = 21;
 pub const IK_DT: f64 = 1e-3;
 /// The local-minima scenes of the baseline table, in `fixtures/scenarios/local-minima/`.
 pub const BASELINE_SCENES: [&str; 4] = ["sphere-on-line", "u-trap", "narrow-gap", "rubble"];
+/// The scenario file the experiment reads (relative to the workspace root).
+pub const SCENARIO: &str = "fixtures/scenarios/case-study.toml";
 /// What the dissertation reports for the O1 window (s); the case-study file's `[paper]`
 /// section overrides it when present.
 const PAPER_WINDOW: [f64; 2] = [0.2, 0.5];
 /// SPEC check 37: bounds of the window's start and end (s).
 const CHECK37_START: [f64; 2] = [0.12, 0.25];
 const CHECK37_END: [f64; 2] = [0.45, 0.70];
+/// SPEC check 37: the planner path is within the goal sphere by this time (s).
+const CHECK37_GOAL_BY: f64 = 3.5;
+/// The segment region is reproduced when the measured box covers more than this fraction of
+/// each of the paper's ranges.
+const REGION_COVERAGE: f64 = 0.5;
+/// An oscillation reverses the lateral velocity at least this often (one detour reverses once).
+const OSCILLATION_REVERSALS: usize = 2;
+/// The start is singular when the rates are first velocity-limited before this time (s).
+const SINGULAR_WITHIN: f64 = 0.1;
+
+/// The labels of the IK runs the claims and figures pick.
+const TIMED_FREE: &str = "timed, no obstacle";
+const TIMED_OCA: &str = "timed, O2, OCA";
+const TIMED_NO_OCA: &str = "timed, O2, no OCA";
+const NATIVE_FREE: &str = "native, no obstacle";
+const NATIVE_OCA: &str = "native, O2, OCA";
+const NATIVE_NO_OCA: &str = "native, O2, no OCA";
+const SENSING: &str = "sensing + re-planning, O2, OCA";
+
+// ---------------------------------------------------------------------------------------
+// The typed result: its serialisation is `summary.json`.
+
+/// E9's planning result: the two potential-field plans, O1's influence on them, SPEC check
+/// 36, the OCA-IK runs and the baseline table, with the claims and errata they decide.
+#[derive(Clone, Debug, Serialize)]
+pub struct PlanningStudy {
+    /// The seed of the RRT-Connect baseline.
+    pub seed: u64,
+    /// The scenario file (relative to the workspace root).
+    pub scenario: &'static str,
+    /// The case study's plans with and without the tangential term.
+    pub planner: Planners,
+    /// Where and when O1's repulsion shapes the tangential plan.
+    pub o1_influence: O1Influence,
+    /// The tangential plan's smallest tool-point clearance to O1 (mm; SPEC check 37).
+    pub min_o1_clearance_mm: f64,
+    /// When the tangential plan first comes within the goal sphere (s; SPEC check 37).
+    pub within_goal_sphere_s: Option<f64>,
+    /// SPEC check 36: a 5 mm ball on the start–goal midpoint.
+    pub check36: Check36,
+    /// The OCA-IK on the plan's references.
+    pub ik: IkStudy,
+    /// The baseline table on the local-minima scenes, one row per scene and planner.
+    pub baselines: Vec<BaselineRow>,
+    /// The RRT-Connect baseline's seed and trial count.
+    pub rrt: RrtSettings,
+    /// The claims these numbers decide.
+    pub claims: Vec<Claim>,
+    /// The errata these numbers show.
+    pub errata: Vec<Erratum>,
+    /// The scene the figures draw (not in the summary).
+    #[serde(skip)]
+    pub geometry: Geometry,
+    /// Every RRT-Connect trial, for `rrt_trials.csv` (not in the summary).
+    #[serde(skip)]
+    pub rrt_trials: Vec<RrtTrial>,
+}
+
+/// The planner settings and the two plans.
+#[derive(Clone, Debug, Serialize)]
+pub struct Planners {
+    /// The scenario's planner settings (SPEC §2.8).
+    pub options: PlannerSettings,
+    /// The plan with the corrected tangential term (D2.23).
+    pub tangential: TangentialPlan,
+    /// The plan without it (plain APF).
+    pub plain: PlainPlan,
+    /// Repetitions whose median wall time is reported.
+    pub timing_repetitions: usize,
+}
+
+/// The potential field's settings, in the summary's units.
+#[derive(Clone, Debug, Serialize)]
+pub struct PlannerSettings {
+    /// Attractive gain (1/s).
+    pub k_att: f64,
+    /// Repulsive gain η (mm⁴/s).
+    pub eta_mm4_per_s: f64,
+    /// Distance of influence ρ₀ (mm).
+    pub rho0_mm: f64,
+    /// Speed limit (mm/s).
+    pub v_max_mm_s: f64,
+    /// Planner step (s).
+    pub dt_s: f64,
+    /// Convergence distance ε_goal (mm).
+    pub eps_goal_mm: f64,
+    /// Radius of the goal sphere (mm).
+    pub goal_reached_mm: f64,
+}
+
+/// What one potential-field plan of the case study shows.
+#[derive(Clone, Debug, Serialize)]
+pub struct PlanRun {
+    /// How the plan ended.
+    pub status: PlanStatus,
+    /// Planner steps.
+    pub iterations: usize,
+    /// Length of the tool path (mm).
+    pub path_length_mm: f64,
+    /// Distance to the goal at the end (mm).
+    pub final_goal_distance_mm: f64,
+    /// Median wall time over [`TIMING_REPETITIONS`] plans (ms).
+    pub median_time_ms: f64,
+    /// Smallest tool-point clearance to O1 (mm).
+    pub o1_clearance_mm: f64,
+    /// When the path first comes within the goal sphere (s).
+    pub within_goal_sphere_s: Option<f64>,
+    /// The planner's samples (for the figures and `path.csv`; not in the summary).
+    #[serde(skip)]
+    pub path: Vec<PathSample>,
+}
+
+/// The tangential plan: a [`PlanRun`] and its distance to the goal at the scenario's end.
+#[derive(Clone, Debug, Serialize)]
+pub struct TangentialPlan {
+    /// The plan's numbers.
+    #[serde(flatten)]
+    pub run: PlanRun,
+    /// Distance to the goal at the scenario's duration (mm).
+    pub goal_distance_at_duration_mm: f64,
+}
+
+/// The plain-APF plan: a [`PlanRun`] and its O1 influence window.
+#[derive(Clone, Debug, Serialize)]
+pub struct PlainPlan {
+    /// The plan's numbers.
+    #[serde(flatten)]
+    pub run: PlanRun,
+    /// The envelope of its O1 influence windows (`None`: never within ρ₀).
+    pub o1_window: Option<Window>,
+}
+
+/// A stretch of a path within ρ₀ of O1.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Window {
+    /// First time inside (s).
+    pub start_s: f64,
+    /// Last time inside (s).
+    pub end_s: f64,
+    /// The tool positions' bounding box, lower corner (mm).
+    pub min_mm: [f64; 3],
+    /// Upper corner (mm).
+    pub max_mm: [f64; 3],
+    /// Smallest clearance to O1 inside (mm).
+    pub clearance_mm: f64,
+}
+
+impl Window {
+    fn of(w: &InfluenceWindow) -> Self {
+        Self {
+            start_s: w.start,
+            end_s: w.end,
+            min_mm: mm(w.min),
+            max_mm: mm(w.max),
+            clearance_mm: w.clearance * 1e3,
+        }
+    }
+}
+
+/// O1's influence on the tangential plan against the dissertation's window and region.
+#[derive(Clone, Debug, Serialize)]
+pub struct O1Influence {
+    /// Each stretch within ρ₀ of O1.
+    pub windows: Vec<Window>,
+    /// The first window's start (s; `None`: never within ρ₀).
+    pub start_s: Option<f64>,
+    /// The last window's end (s).
+    pub end_s: Option<f64>,
+    /// Lower corner of the box around every window (mm; NaN, null in JSON, without one).
+    pub box_min_mm: [f64; 3],
+    /// Upper corner (mm).
+    pub box_max_mm: [f64; 3],
+    /// The dissertation's window (s).
+    pub paper_window_s: [f64; 2],
+    /// The dissertation's region, x, y, z ranges (mm).
+    pub paper_region_mm: [[f64; 2]; 3],
+    /// Per axis, the fraction of the paper's range the measured box covers.
+    pub region_overlap: [f64; 3],
+    /// SPEC check 37: the bounds of the window's start (s).
+    pub check37_start_bounds_s: [f64; 2],
+    /// SPEC check 37: the bounds of its end (s).
+    pub check37_end_bounds_s: [f64; 2],
+    /// Whether the window meets both.
+    pub check37_window_met: bool,
+    /// How much the commanded direction turns per step.
+    pub turning_deg: Turning,
+    /// Sign reversals of the velocity off the start–goal line, whole path.
+    pub lateral_velocity_reversals: usize,
+    /// The largest offset from the start–goal line (mm).
+    pub lateral_offset_mm: f64,
+    /// Sign reversals of any Cartesian velocity component.
+    pub component_reversals: usize,
+    /// Plain APF's lateral velocity reversals.
+    pub plain_lateral_velocity_reversals: usize,
+    /// Plain APF's largest lateral offset (mm).
+    pub plain_lateral_offset_mm: f64,
+    /// Plain APF's component reversals.
+    pub plain_component_reversals: usize,
+    /// Whether the lateral velocity reverses at least twice (out, back, out again).
+    pub oscillating: bool,
+    /// Path length inside the window (mm).
+    pub window_path_length_mm: f64,
+    /// Chord between the window's ends (mm).
+    pub window_chord_mm: f64,
+    /// Planner steps with an active repulsion.
+    pub repulsion_active_steps: usize,
+}
+
+/// The turn of the commanded direction per planner step (deg).
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Turning {
+    /// Largest inside the window.
+    pub inside_max: f64,
+    /// Mean inside the window.
+    pub inside_mean: f64,
+    /// Steps inside the window.
+    pub inside_steps: usize,
+    /// Largest outside.
+    pub outside_max: f64,
+    /// Mean outside.
+    pub outside_mean: f64,
+    /// Plain APF's largest inside its own window.
+    pub plain_inside_max: f64,
+}
+
+/// SPEC check 36: the plans around a ball on the start–goal midpoint.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Check36 {
+    /// With the tangential term.
+    pub tangential: MidpointEscape,
+    /// Plain APF.
+    pub plain: MidpointPlan,
+}
+
+/// A plan of check 36: how it ended and how far from the goal.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct MidpointPlan {
+    /// How the plan ended.
+    pub status: PlanStatus,
+    /// Distance to the goal at the end (mm).
+    pub final_goal_distance_mm: f64,
+}
+
+/// The tangential plan of check 36: a [`MidpointPlan`] and its clearance to the ball.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct MidpointEscape {
+    /// How the plan ended.
+    pub status: PlanStatus,
+    /// Distance to the goal at the end (mm).
+    pub final_goal_distance_mm: f64,
+    /// Smallest clearance to the ball (mm).
+    pub min_clearance_mm: f64,
+}
+
+/// The OCA-IK runs on the tangential plan.
+#[derive(Clone, Debug, Serialize)]
+pub struct IkStudy {
+    /// The IK sample period (s).
+    pub dt_s: f64,
+    /// How long each run lasts (s).
+    pub duration_s: f64,
+    /// The smoothed timed reference of `reference_of`.
+    pub timed_reference: TimedReference,
+    /// Every run: timed and native references without obstacle, with O2 and OCA, with O2
+    /// without OCA, and the sensing and re-planning run.
+    pub runs: Vec<IkRun>,
+    /// Timed reference, O2 with OCA: smallest link–O2 clearance (mm).
+    pub with_oca_clearance_mm: f64,
+    /// Timed reference, O2 without OCA (mm).
+    pub without_oca_clearance_mm: f64,
+    /// Whether SPEC check 21 holds on the timed reference.
+    pub check21_timed_met: bool,
+    /// Whether it holds on the planner's own timing.
+    pub check21_native_met: bool,
+}
+
+/// The timed reference's limits and timing.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct TimedReference {
+    /// Speed limit (mm/s).
+    pub v_max_mm_s: f64,
+    /// Acceleration limit (m/s²).
+    pub a_max_m_s2: f64,
+    /// Angular speed limit (rad/s).
+    pub omega_max_rad_s: f64,
+    /// When it comes to rest at the goal (s).
+    pub end_s: f64,
+    /// Largest distance of the smoothed path from the planned one (mm).
+    pub max_smoothing_deviation_mm: f64,
+    /// When it first comes within the goal sphere (s).
+    pub within_goal_sphere_s: Option<f64>,
+}
+
+/// What one resolved motion shows.
+#[derive(Clone, Debug, Serialize)]
+pub struct IkRun {
+    /// Which run (reference, obstacle, OCA).
+    pub label: String,
+    /// The reference it follows: "timed", "native" or "re-planned".
+    pub reference: &'static str,
+    /// Whether O2 is in the scene.
+    pub o2: bool,
+    /// Whether OCA is on.
+    pub oca: bool,
+    /// Smallest link-capsule clearance to the capsule obstacles (mm; `None` without any).
+    pub min_link_clearance_mm: Option<f64>,
+    /// Main-task position error at the end (mm).
+    pub final_main_task_error_mm: f64,
+    /// Main-task orientation error at the end (rad).
+    pub final_main_task_error_rad: f64,
+    /// Largest main-task position error (mm).
+    pub max_main_task_error_mm: f64,
+    /// Tool to goal at the end (mm).
+    pub error_to_goal_mm: f64,
+    /// Tool orientation to the goal's at the end (rad).
+    pub error_to_goal_rad: f64,
+    /// Smallest tool-point clearance to O1 along the motion (mm).
+    pub tool_o1_clearance_mm: f64,
+    /// Stretches with at least one OCA row active.
+    pub activation_intervals_s: Vec<Activation>,
+    /// Steps with at least one OCA row active.
+    pub active_steps: usize,
+    /// Per joint, max |q̇_j| / q̇_max,j.
+    pub peak_rate_over_limit: Vec<f64>,
+    /// Largest |q̇_j| − q̇_max,j over the run (rad/s or m/s).
+    pub worst_rate_excess: f64,
+    /// Steps whose rates were scaled down to the limits.
+    pub velocity_limited_steps: usize,
+    /// The first of them (s).
+    pub first_velocity_limited_s: Option<f64>,
+    /// The last of them (s).
+    pub last_velocity_limited_s: Option<f64>,
+    /// Steps with a joint clamped at its limit.
+    pub clamped_steps: usize,
+    /// Whether every q_k is within the joint limits.
+    pub within_joint_limits: bool,
+    /// Sensing run only: when each obstacle was first read.
+    pub revealed_s: Vec<Revealed>,
+    /// Sensing run only: when it re-planned (s).
+    pub replans_s: Vec<f64>,
+    /// Sensing run only: smallest capsule–O1 reading (mm), the Q45 simplification.
+    pub capsule_o1_min_reading_mm: Option<f64>,
+    /// Every step's record, for `fig_ik.svg` (not in the summary).
+    #[serde(skip)]
+    pub records: Vec<StepRecord>,
+}
+
+impl IkRun {
+    /// When the sensing run first read `obstacle`.
+    fn revealed_at(&self, obstacle: &str) -> Option<f64> {
+        self.revealed_s
+            .iter()
+            .find(|r| r.obstacle == obstacle)
+            .and_then(|r| r.time)
+    }
+}
+
+/// A stretch with OCA rows active.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Activation {
+    /// First step (s).
+    pub start: f64,
+    /// Last step (s).
+    pub end: f64,
+    /// Most rows active at once.
+    pub max_rows: usize,
+}
+
+/// When the range sensors first read an obstacle.
+#[derive(Clone, Debug, Serialize)]
+pub struct Revealed {
+    /// Its name.
+    pub obstacle: String,
+    /// When (s; `None`: never).
+    pub time: Option<f64>,
+}
+
+/// One row of the baseline table.
+#[derive(Clone, Debug, Serialize)]
+pub struct BaselineRow {
+    /// The local-minima scene.
+    pub scene: String,
+    /// The planner.
+    pub planner: String,
+    /// Runs (1 for a potential field, the seeds for RRT-Connect).
+    pub trials: u64,
+    /// Runs that converged.
+    pub successes: u64,
+    /// successes / trials.
+    pub success_rate: f64,
+    /// How it ended ("k/n Converged" for RRT-Connect).
+    pub status: String,
+    /// Potential fields only: distance to the goal at the end (mm).
+    pub final_goal_distance_mm: Option<f64>,
+    /// Tool path length (mm; RRT: median over the successes, NaN, null in JSON, without any).
+    pub path_length_mm: f64,
+    /// Smallest clearance (mm) of what `clearance_of` names (+∞, null in JSON, without one).
+    pub min_clearance_mm: f64,
+    /// What the clearance is of: "tool point" or "link capsules".
+    pub clearance_of: &'static str,
+    /// RRT only: the tool point's clearance to the tool-point obstacles (mm; +∞ without a
+    /// success, null in JSON).
+    pub tool_clearance_mm: Option<f64>,
+    /// Iterations (RRT: median over the trials).
+    pub iterations: f64,
+    /// Evaluations of what `evaluations_of` names (RRT: median).
+    pub evaluations: f64,
+    /// What `evaluations` counts.
+    pub evaluations_of: &'static str,
+    /// Wall time (ms): median over the repetitions or the trials.
+    pub median_time_ms: f64,
+}
+
+/// The RRT-Connect baseline's settings.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct RrtSettings {
+    /// Its seed.
+    pub seed: u64,
+    /// Trials per scene (streams 0..trials).
+    pub trials: u64,
+}
+
+/// One RRT-Connect trial (a row of `rrt_trials.csv`).
+#[derive(Clone, Debug)]
+pub struct RrtTrial {
+    /// The scene.
+    pub scene: String,
+    /// The stream of [`SEED`].
+    pub stream: u64,
+    /// How it ended.
+    pub status: PlanStatus,
+    /// Iterations.
+    pub iterations: usize,
+    /// Tree nodes.
+    pub nodes: usize,
+    /// Capsule clearance evaluations.
+    pub collision_checks: u64,
+    /// Wall time (ms).
+    pub time_ms: f64,
+    /// Tool-tip path length (mm; NaN unless converged).
+    pub tool_path_length_mm: f64,
+    /// Smallest link-capsule clearance along the path (mm; NaN unless converged).
+    pub capsule_clearance_mm: f64,
+    /// Smallest tool-point clearance to the tool-point obstacles (mm; NaN unless converged).
+    pub tool_clearance_mm: f64,
+}
+
+/// The case study's scene as the figures draw it (SI units).
+#[derive(Clone, Debug)]
+pub struct Geometry {
+    /// The start tool position (m).
+    pub start: DVec3,
+    /// The goal tool position (m).
+    pub goal: DVec3,
+    /// O1, the tool-point obstacle.
+    pub o1: Obstacle,
+    /// O1's centre (m).
+    pub o1_centre: DVec3,
+    /// O1's radius (m).
+    pub o1_radius: f64,
+    /// Distance of influence ρ₀ (m).
+    pub rho0: f64,
+    /// Radius of the goal sphere (m).
+    pub goal_reached: f64,
+    /// The OCA surface of influence R_o (m).
+    pub surface_of_influence: f64,
+}
+
+// ---------------------------------------------------------------------------------------
+// Helpers
 
 fn err(e: impl std::fmt::Display) -> String {
     e.to_string()
@@ -114,8 +586,9 @@ fn circulation(
 // ---------------------------------------------------------------------------------------
 // IK runs
 
-/// What one resolved motion shows.
-struct IkRun {
+/// One resolved motion in SI units, as the claims test it; [`Motion::summary`] turns it into
+/// the summary's [`IkRun`].
+struct Motion {
     label: String,
     reference: &'static str,
     obstacles: bool,
@@ -139,7 +612,7 @@ struct IkRun {
     capsule_o1: Option<f64>,
 }
 
-impl IkRun {
+impl Motion {
     fn last(&self) -> &StepRecord {
         &self.records[self.records.len() - 1]
     }
@@ -190,33 +663,57 @@ impl IkRun {
         (l.len(), l.first().copied(), l.last().copied())
     }
 
-    fn to_json(&self, o1: &Obstacle) -> Value {
-        let last = self.last();
+    /// The summary's record of this motion (mm where the summary has mm).
+    fn summary(self, o1: &Obstacle) -> IkRun {
+        let last = *self.last();
         let (limited, first_limited, last_limited) = self.limited();
-        json!({
-            "label": self.label, "reference": self.reference, "o2": self.obstacles, "oca": self.oca,
-            "min_link_clearance_mm": finite_or_null(self.min_clearance() * 1e3),
-            "final_main_task_error_mm": last.position_error * 1e3,
-            "final_main_task_error_rad": last.orientation_error,
-            "max_main_task_error_mm": self.max_position_error() * 1e3,
-            "error_to_goal_mm": self.to_goal.0 * 1e3, "error_to_goal_rad": self.to_goal.1,
-            "tool_o1_clearance_mm": point_clearance(&self.tool, [o1]) * 1e3,
-            "activation_intervals_s": self.activation_intervals().iter().map(|w| json!({"start": w.0, "end": w.1, "max_rows": w.2})).collect::<Vec<_>>(),
-            "active_steps": self.records.iter().filter(|r| r.active_constraints > 0).count(),
-            "peak_rate_over_limit": self.peak_rate_ratio,
-            "worst_rate_excess": self.worst_rate_excess,
-            "velocity_limited_steps": limited, "first_velocity_limited_s": first_limited, "last_velocity_limited_s": last_limited,
-            "clamped_steps": self.records.iter().filter(|r| r.clamped_joints > 0).count(),
-            "within_joint_limits": self.within_limits,
-            "revealed_s": self.revealed.iter().map(|(n, t)| json!({"obstacle": n, "time": t})).collect::<Vec<_>>(),
-            "replans_s": self.replans,
-            "capsule_o1_min_reading_mm": self.capsule_o1.map(|d| d * 1e3),
-        })
+        let min_clearance = self.min_clearance() * 1e3;
+        IkRun {
+            label: self.label.clone(),
+            reference: self.reference,
+            o2: self.obstacles,
+            oca: self.oca,
+            min_link_clearance_mm: min_clearance.is_finite().then_some(min_clearance),
+            final_main_task_error_mm: last.position_error * 1e3,
+            final_main_task_error_rad: last.orientation_error,
+            max_main_task_error_mm: self.max_position_error() * 1e3,
+            error_to_goal_mm: self.to_goal.0 * 1e3,
+            error_to_goal_rad: self.to_goal.1,
+            tool_o1_clearance_mm: point_clearance(&self.tool, [o1]) * 1e3,
+            activation_intervals_s: self
+                .activation_intervals()
+                .iter()
+                .map(|w| Activation {
+                    start: w.0,
+                    end: w.1,
+                    max_rows: w.2,
+                })
+                .collect(),
+            active_steps: self
+                .records
+                .iter()
+                .filter(|r| r.active_constraints > 0)
+                .count(),
+            worst_rate_excess: self.worst_rate_excess,
+            velocity_limited_steps: limited,
+            first_velocity_limited_s: first_limited,
+            last_velocity_limited_s: last_limited,
+            clamped_steps: self.records.iter().filter(|r| r.clamped_joints > 0).count(),
+            within_joint_limits: self.within_limits,
+            revealed_s: self
+                .revealed
+                .iter()
+                .map(|(n, t)| Revealed {
+                    obstacle: n.clone(),
+                    time: *t,
+                })
+                .collect(),
+            capsule_o1_min_reading_mm: self.capsule_o1.map(|d| d * 1e3),
+            peak_rate_over_limit: self.peak_rate_ratio,
+            replans_s: self.replans,
+            records: self.records,
+        }
     }
-}
-
-fn finite_or_null(x: f64) -> Value {
-    if x.is_finite() { json!(x) } else { Value::Null }
 }
 
 /// Which run a motion is: its label, reference kind and obstacle settings.
@@ -228,14 +725,14 @@ struct RunKind {
 }
 
 /// The metrics of a motion given as records and joint rows.
-fn ik_run(
+fn motion(
     model: &Model,
     goal: &Se3,
     kind: RunKind,
     records: Vec<StepRecord>,
     q: &[f64],
     qd: &[f64],
-) -> Result<IkRun, String> {
+) -> Result<Motion, String> {
     let n = model.nq();
     let mut peak = vec![0.0_f64; n];
     let mut excess = f64::NEG_INFINITY;
@@ -256,7 +753,7 @@ fn ik_run(
         .collect::<Result<Vec<_>, _>>()
         .map_err(err)?;
     let end = tool_pose(model, &q[q.len() - n..]).map_err(err)?;
-    Ok(IkRun {
+    Ok(Motion {
         label: kind.label,
         reference: kind.reference,
         obstacles: kind.obstacles,
@@ -293,7 +790,7 @@ fn trajectory_run(
     reference: &SampledReference,
     kind: &'static str,
     oca: bool,
-) -> Result<IkRun, String> {
+) -> Result<Motion, String> {
     let q0 = s.start.q.clone().ok_or("the case study needs start.q")?;
     let traj: JointTrajectory = resolve(
         &s.model,
@@ -310,7 +807,7 @@ fn trajectory_run(
         (true, true) => format!("{kind}, O2, OCA"),
         (true, false) => format!("{kind}, O2, no OCA"),
     };
-    ik_run(
+    motion(
         &s.model,
         &s.goal.pose,
         RunKind {
@@ -365,7 +862,7 @@ fn native_reference(path: &[PathSample], duration: f64) -> Result<SampledReferen
 /// run` runs it): every 1 ms the range sensors read the link capsules at the current q, the
 /// re-planner re-plans when an obstacle is read for the first time, and the resolver (OCA on
 /// the capsule obstacles known so far) follows its current reference.
-fn mission_ik_run(s: &Scenario, mission: &Mission) -> Result<IkRun, String> {
+fn mission_ik_run(s: &Scenario, mission: &Mission) -> Result<Motion, String> {
     let model = &s.model;
     let mut rec = StepRecorder::every(1);
     let run = run_mission(mission, &mut rec).map_err(err)?;
@@ -391,11 +888,11 @@ fn mission_ik_run(s: &Scenario, mission: &Mission) -> Result<IkRun, String> {
         .collect();
     let qs: Vec<f64> = steps.iter().flat_map(|x| x.q_reference.clone()).collect();
     let qds: Vec<f64> = steps.iter().flat_map(|x| x.qd_reference.clone()).collect();
-    let mut ik = ik_run(
+    let mut ik = motion(
         model,
         &s.goal.pose,
         RunKind {
-            label: "sensing + re-planning, O2, OCA".into(),
+            label: SENSING.into(),
             reference: "re-planned",
             obstacles: true,
             oca: true,
@@ -447,58 +944,40 @@ fn mission_ik_run(s: &Scenario, mission: &Mission) -> Result<IkRun, String> {
 // ---------------------------------------------------------------------------------------
 // Baselines
 
-/// One row of the baseline table.
-struct BaselineRow {
-    scene: String,
-    planner: String,
-    trials: u64,
-    successes: u64,
-    status: String,
-    final_goal_distance_mm: Option<f64>,
-    path_length_mm: f64,
-    /// Clearance and what it is measured on.
-    clearance_mm: f64,
-    clearance_of: &'static str,
-    /// RRT only: the tool point's clearance to the tool-point obstacles.
-    tool_clearance_mm: Option<f64>,
-    iterations: f64,
-    evaluations: f64,
-    evaluations_of: &'static str,
-    time_ms: f64,
-}
-
-fn baselines(root: &Path, rrt_trials: u64) -> Result<(Vec<BaselineRow>, String), String> {
+fn baselines(root: &Path, rrt_trials: u64) -> Result<(Vec<BaselineRow>, Vec<RrtTrial>), Error> {
     let dir = root.join("fixtures/scenarios/local-minima");
     let mut rows = Vec::new();
-    let mut trials_csv = String::from(
-        "scene,stream,status,iterations,nodes,collision_checks,time_ms,tool_path_length_mm,capsule_clearance_mm,tool_clearance_mm\n",
-    );
+    let mut trials = Vec::new();
     for name in BASELINE_SCENES {
-        let s = load_scenario(&dir.join(format!("{name}.toml"))).map_err(err)?;
+        let s = load_scenario(&dir.join(format!("{name}.toml")))
+            .map_err(|e| Error::Input(format!("local-minima scene {name}: {e}")))?;
         let point: Vec<&Obstacle> = s.world.point_obstacles().collect();
         for (label, options) in [
             ("APF + tangential", PlannerOptions::dissertation()),
             ("plain APF", PlannerOptions::without_tangential()),
         ] {
-            let field = s.potential_field(&options).map_err(err)?;
+            let field = s.potential_field(&options)?;
             let (p, time_ms) = timed_plan(&field, &s.start.pose, &s.goal.pose)?;
             let positions: Vec<DVec3> = p.path.iter().map(|x| x.position).collect();
             let ok = p.report.status == PlanStatus::Converged;
+            let successes = u64::from(ok);
             rows.push(BaselineRow {
                 scene: name.into(),
                 planner: label.into(),
                 trials: 1,
-                successes: u64::from(ok),
+                successes,
+                // One trial: the rate is the success itself.
+                success_rate: successes as f64,
                 status: format!("{:?}", p.report.status),
                 final_goal_distance_mm: Some(p.report.final_goal_distance * 1e3),
                 path_length_mm: p.report.path_length * 1e3,
-                clearance_mm: point_clearance(&positions, point.iter().copied()) * 1e3,
+                min_clearance_mm: point_clearance(&positions, point.iter().copied()) * 1e3,
                 clearance_of: "tool point",
                 tool_clearance_mm: None,
                 iterations: p.report.iterations as f64,
                 evaluations: p.report.distance_queries as f64,
                 evaluations_of: "point-obstacle distance queries",
-                time_ms,
+                median_time_ms: time_ms,
             });
         }
         let obstacles = s.world.capsule_scene();
@@ -506,8 +985,12 @@ fn baselines(root: &Path, rrt_trials: u64) -> Result<(Vec<BaselineRow>, String),
             .start
             .q
             .clone()
-            .ok_or(format!("{name}: start.q missing"))?;
-        let q1 = s.goal.q.clone().ok_or(format!("{name}: goal.q missing"))?;
+            .ok_or_else(|| Error::Input(format!("{name}: start.q missing")))?;
+        let q1 = s
+            .goal
+            .q
+            .clone()
+            .ok_or_else(|| Error::Input(format!("{name}: goal.q missing")))?;
         let (mut ok, mut lengths, mut capsule, mut tip) =
             (0, Vec::new(), f64::INFINITY, f64::INFINITY);
         let (mut iterations, mut checks, mut times) = (Vec::new(), Vec::new(), Vec::new());
@@ -518,7 +1001,7 @@ fn baselines(root: &Path, rrt_trials: u64) -> Result<(Vec<BaselineRow>, String),
                 ..RrtOptions::default()
             };
             let t = Instant::now();
-            let r = rrt_connect(&s.model, &obstacles, &q0, &q1, &options).map_err(err)?;
+            let r = rrt_connect(&s.model, &obstacles, &q0, &q1, &options)?;
             let ms = t.elapsed().as_secs_f64() * 1e3;
             times.push(ms);
             iterations.push(r.iterations as f64);
@@ -526,42 +1009,49 @@ fn baselines(root: &Path, rrt_trials: u64) -> Result<(Vec<BaselineRow>, String),
             let (mut length, mut cap, mut tool) = (f64::NAN, f64::NAN, f64::NAN);
             if r.status == PlanStatus::Converged {
                 ok += 1;
-                let tips = tip_positions(&s.model, &r.path, 50).map_err(err)?;
+                let tips = tip_positions(&s.model, &r.path, 50)?;
                 length = polyline_length(&tips) * 1e3;
                 lengths.push(length);
                 tool = point_clearance(&tips, point.iter().copied()) * 1e3;
                 tip = tip.min(tool);
-                let mut checker = CapsuleChecker::new(&s.model, &obstacles, options.min_clearance)
-                    .map_err(err)?;
-                if let Some(c) = checker.path_clearance(&r.path).map_err(err)? {
+                let mut checker = CapsuleChecker::new(&s.model, &obstacles, options.min_clearance)?;
+                if let Some(c) = checker.path_clearance(&r.path)? {
                     cap = c * 1e3;
                     capsule = capsule.min(cap);
                 }
             }
-            let _ = writeln!(
-                trials_csv,
-                "{name},{stream},{:?},{},{},{},{ms:.3},{length:.3},{cap:.4},{tool:.4}",
-                r.status, r.iterations, r.nodes, r.collision_checks
-            );
+            trials.push(RrtTrial {
+                scene: name.into(),
+                stream,
+                status: r.status,
+                iterations: r.iterations,
+                nodes: r.nodes,
+                collision_checks: r.collision_checks,
+                time_ms: ms,
+                tool_path_length_mm: length,
+                capsule_clearance_mm: cap,
+                tool_clearance_mm: tool,
+            });
         }
         rows.push(BaselineRow {
             scene: name.into(),
             planner: format!("RRT-Connect ({rrt_trials} seeds)"),
             trials: rrt_trials,
             successes: ok,
+            success_rate: ok as f64 / rrt_trials as f64,
             status: format!("{ok}/{rrt_trials} Converged"),
             final_goal_distance_mm: None,
             path_length_mm: median(&lengths),
-            clearance_mm: capsule,
+            min_clearance_mm: capsule,
             clearance_of: "link capsules",
             tool_clearance_mm: Some(tip),
             iterations: median(&iterations),
             evaluations: median(&checks),
             evaluations_of: "capsule clearance evaluations",
-            time_ms: median(&times),
+            median_time_ms: median(&times),
         });
     }
-    Ok((rows, trials_csv))
+    Ok((rows, trials))
 }
 
 // ---------------------------------------------------------------------------------------
@@ -612,6 +1102,7 @@ fn decimate(points: &[DVec3], step: f64) -> Vec<DVec3> {
     out
 }
 
+/// What Fig. 22 draws.
 struct Fig22<'a> {
     tangential: &'a [PathSample],
     plain: &'a [PathSample],
@@ -620,7 +1111,8 @@ struct Fig22<'a> {
     start: DVec3,
     goal: DVec3,
     goal_reached: f64,
-    window: Option<InfluenceWindow>,
+    /// The measured influence box (mm): lower and upper corners.
+    influence_box: Option<([f64; 3], [f64; 3])>,
     paper_region: [[f64; 2]; 3],
 }
 
@@ -702,8 +1194,7 @@ fn fig22(path: &Path, f: &Fig22) -> Result<(), String> {
                 points: rectangle(f.paper_region[a], f.paper_region[b]),
             },
         ];
-        if let Some(w) = f.window {
-            let (lo, hi) = (mm(w.min), mm(w.max));
+        if let Some((lo, hi)) = f.influence_box {
             series.push(Series {
                 label: "measured influence box".into(),
                 points: rectangle([lo[a], hi[a]], [lo[b], hi[b]]),
@@ -727,12 +1218,19 @@ fn fig22(path: &Path, f: &Fig22) -> Result<(), String> {
 }
 
 // ---------------------------------------------------------------------------------------
+// The experiment: computes everything, writes nothing.
 
-/// Runs the experiment into `dir`.
-pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
-    let rrt_trials = budget.pick(RRT_TRIALS, 2);
+fn fmt_t(t: Option<f64>) -> String {
+    t.map_or("never".to_string(), |t| format!("{t:.3} s"))
+}
+
+/// Runs E9's planning and IK parts on `fixtures/scenarios/case-study.toml` and the
+/// local-minima scenes (the scenario names its robot; `config.robot` is not used).
+pub fn run(config: &Config) -> Result<PlanningStudy, Error> {
+    let rrt_trials = config.budget.pick(RRT_TRIALS, 2);
     let root = workspace_root();
-    let file = load_mission_file(&root.join("fixtures/scenarios/case-study.toml")).map_err(err)?;
+    let file = load_mission_file(&root.join(SCENARIO))
+        .map_err(|e| Error::Input(format!("{SCENARIO}: {e}")))?;
     let mission = file
         .missions
         .first()
@@ -740,19 +1238,19 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
             control: None,
             ..m.clone()
         })
-        .ok_or("case-study.toml describes no mission")?;
+        .ok_or_else(|| Error::Input("case-study.toml describes no mission".into()))?;
     let s = &file.scenario;
     let duration = s.duration.unwrap_or(4.0);
     let o1 = s
         .world
         .point_obstacles()
         .find(|o| o.name == "O1")
-        .ok_or("case-study.toml has no tool-point obstacle O1")?
+        .ok_or_else(|| Error::Input("case-study.toml has no tool-point obstacle O1".into()))?
         .clone();
     let o1_centre = o1.world_from_obstacle.translation;
     let o1_radius = match o1.shape {
         modex_kinematics::ObstacleShape::Ball { radius } => radius,
-        _ => return Err("O1 is expected to be a ball (SPEC E9)".into()),
+        _ => return Err(Error::Input("O1 is expected to be a ball (SPEC E9)".into())),
     };
     let (start, goal) = (s.start.pose, s.goal.pose);
 
@@ -762,8 +1260,8 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
         tangential: false,
         ..s.planner.clone()
     };
-    let field = s.potential_field(&tangential_options).map_err(err)?;
-    let plain_field = s.potential_field(&plain_options).map_err(err)?;
+    let field = s.potential_field(&tangential_options)?;
+    let plain_field = s.potential_field(&plain_options)?;
     let (tan_plan, tan_ms) = timed_plan(&field, &start, &goal)?;
     let (plain_plan, plain_ms) = timed_plan(&plain_field, &start, &goal)?;
     let rho0 = tangential_options.rho0;
@@ -797,9 +1295,8 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
     let (w_start, w_end) = window.map_or((f64::NAN, f64::NAN), |w| (w.start, w.end));
     let (box_lo, box_hi) =
         window.map_or(([f64::NAN; 3], [f64::NAN; 3]), |w| (mm(w.min), mm(w.max)));
-    let region_overlap: Vec<f64> = (0..3)
-        .map(|a| overlap([box_lo[a], box_hi[a]], paper_region[a]))
-        .collect();
+    let region_overlap: [f64; 3] =
+        std::array::from_fn(|a| overlap([box_lo[a], box_hi[a]], paper_region[a]));
     let (turn_in_max, turn_in_mean, turn_in_n) = turning(&tan_plan.path, w_start, w_end, true);
     let (turn_out_max, turn_out_mean, _) = turning(&tan_plan.path, w_start, w_end, false);
     let (plain_turn_max, _, _) = plain_window.map_or((0.0, 0.0, 0), |w| {
@@ -876,25 +1373,18 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
         "midpoint",
         0.5 * (start.translation + goal.translation),
         5e-3,
-    )
-    .map_err(err)?;
+    )?;
     let check36_tan = plan(
-        &PotentialField::new(&tangential_options, [mid.clone()]).map_err(err)?,
+        &PotentialField::new(&tangential_options, [mid.clone()])?,
         &start,
         &goal,
-    )
-    .map_err(err)?;
-    let check36_plain = plan(
-        &PotentialField::new(&plain_options, [mid]).map_err(err)?,
-        &start,
-        &goal,
-    )
-    .map_err(err)?;
+    )?;
+    let check36_plain = plan(&PotentialField::new(&plain_options, [mid])?, &start, &goal)?;
 
     // 3. The IK: on the smoothed timed reference (primary) and on the planner's own 1 ms
     // timing (the SPEC prototype's), without obstacles and with O2 with and without OCA.
     let timing = TimingOptions::default();
-    let timed = reference_of(&tan_plan, &start, &goal, 0.0, 0.0, &timing).map_err(err)?;
+    let timed = reference_of(&tan_plan, &start, &goal, 0.0, 0.0, &timing)?;
     let timed_ref = timed_reference(&timed, duration)?;
     let native_ref = native_reference(&tan_plan.path, duration)?;
     let timed_t4 = (0..=(duration / IK_DT).round() as usize)
@@ -911,173 +1401,7 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
     ik.push(mission_ik_run(s, &mission)?);
 
     // 4. The baselines.
-    let (rows, trials_csv) = baselines(&root, rrt_trials)?;
-
-    // ---- outputs
-    fig22(
-        &dir.join("fig22_tool_path.svg"),
-        &Fig22 {
-            tangential: &tan_plan.path,
-            plain: &plain_plan.path,
-            o1: (o1_centre, o1_radius),
-            rho0,
-            start: start.translation,
-            goal: goal.translation,
-            goal_reached: s.goal_reached,
-            window,
-            paper_region,
-        },
-    )?;
-    let series_over_time = |path: &[PathSample], f: &dyn Fn(&PathSample) -> f64| {
-        path.iter()
-            .filter(|p| p.time <= 1.5)
-            .map(|p| (p.time, f(p)))
-            .collect::<Vec<_>>()
-    };
-    let rho = |p: &PathSample| o1.distance_to_point(p.position).0 * 1e3;
-    line_plot(
-        &dir.join("fig_o1_clearance.svg"),
-        "Tool-point clearance to O1 over time (influence while ≤ ρ₀)",
-        "t (s)",
-        "ρ (mm)",
-        &[
-            Series {
-                label: "APF + tangential".into(),
-                points: series_over_time(&tan_plan.path, &rho),
-            },
-            Series {
-                label: "plain APF".into(),
-                points: series_over_time(&plain_plan.path, &rho),
-            },
-            Series {
-                label: "ρ₀".into(),
-                points: vec![(0.0, rho0 * 1e3), (1.5, rho0 * 1e3)],
-            },
-            Series {
-                label: format!(
-                    "paper window {:.1}–{:.1} s",
-                    paper_window[0], paper_window[1]
-                ),
-                points: vec![
-                    (paper_window[0], 0.0),
-                    (paper_window[0], rho0 * 1e3),
-                    (paper_window[1], rho0 * 1e3),
-                    (paper_window[1], 0.0),
-                ],
-            },
-        ],
-    )?;
-    let by_label = |label: &str| ik.iter().find(|r| r.label == label);
-    let ik_series = |run: Option<&IkRun>, f: &dyn Fn(&StepRecord) -> f64| Series {
-        label: run.map_or(String::new(), |r| r.label.clone()),
-        points: run.map_or(Vec::new(), |r| {
-            r.records
-                .iter()
-                .step_by(5)
-                .map(|x| (x.t, f(x)))
-                .filter(|p| p.1.is_finite())
-                .collect()
-        }),
-    };
-    let clearance_mm = |r: &StepRecord| r.min_clearance * 1e3;
-    let error_mm = |r: &StepRecord| r.position_error * 1e3;
-    let scale = |r: &StepRecord| r.velocity_scale.log10();
-    let mut clearance_series = vec![
-        ik_series(by_label("timed, O2, OCA"), &clearance_mm),
-        ik_series(by_label("timed, O2, no OCA"), &clearance_mm),
-        ik_series(by_label("sensing + re-planning, O2, OCA"), &clearance_mm),
-    ];
-    clearance_series.push(Series {
-        label: "R_o".into(),
-        points: vec![
-            (0.0, s.surface_of_influence * 1e3),
-            (duration, s.surface_of_influence * 1e3),
-        ],
-    });
-    panels(
-        &dir.join("fig_ik.svg"),
-        "E9 OCA-IK on the timed reference (1 kHz, 4 s)",
-        &[
-            Panel {
-                title: "(a) min link–O2 clearance (coinciding runs overlap)".into(),
-                x_label: "t (s)".into(),
-                y_label: "d_c (mm)".into(),
-                series: clearance_series,
-                equal_axes: false,
-                lines: true,
-            },
-            Panel {
-                title: "(b) main-task position error".into(),
-                x_label: "t (s)".into(),
-                y_label: "‖p_d − p_t‖ (mm)".into(),
-                series: vec![
-                    ik_series(by_label("timed, no obstacle"), &error_mm),
-                    ik_series(by_label("timed, O2, OCA"), &error_mm),
-                    ik_series(by_label("timed, O2, no OCA"), &error_mm),
-                ],
-                equal_axes: false,
-                lines: true,
-            },
-            Panel {
-                title: "(c) velocity scaling factor".into(),
-                x_label: "t (s)".into(),
-                y_label: "log10 scale (0: within q̇_max)".into(),
-                series: vec![
-                    ik_series(by_label("timed, O2, OCA"), &scale),
-                    ik_series(by_label("native, O2, OCA"), &scale),
-                ],
-                equal_axes: false,
-                lines: true,
-            },
-        ],
-        3,
-    )?;
-    let mut path_csv =
-        String::from("t_s,x_mm,y_mm,z_mm,goal_distance_mm,o1_clearance_mm,active,speed_mm_s\n");
-    for p in &tan_plan.path {
-        let v = mm(p.position);
-        let _ = writeln!(
-            path_csv,
-            "{:.3},{:.4},{:.4},{:.4},{:.4},{:.4},{},{:.3}",
-            p.time,
-            v[0],
-            v[1],
-            v[2],
-            p.goal_distance * 1e3,
-            rho(p),
-            p.active,
-            p.velocity.length() * 1e3
-        );
-    }
-    write_atomic(&dir.join("path.csv"), path_csv.as_bytes())?;
-    let mut baseline_csv = String::from(
-        "scene,planner,trials,successes,success_rate,status,final_goal_distance_mm,path_length_mm,min_clearance_mm,clearance_of,tool_clearance_mm,iterations,evaluations,evaluations_of,time_ms\n",
-    );
-    for r in &rows {
-        let _ = writeln!(
-            baseline_csv,
-            "{},{},{},{},{:.3},{},{},{:.3},{:.4},{},{},{},{},{},{:.4}",
-            r.scene,
-            r.planner,
-            r.trials,
-            r.successes,
-            r.successes as f64 / r.trials as f64,
-            r.status,
-            r.final_goal_distance_mm
-                .map_or(String::new(), |d| format!("{d:.3}")),
-            r.path_length_mm,
-            r.clearance_mm,
-            r.clearance_of,
-            r.tool_clearance_mm
-                .map_or(String::new(), |d| format!("{d:.4}")),
-            r.iterations,
-            r.evaluations,
-            r.evaluations_of,
-            r.time_ms
-        );
-    }
-    write_atomic(&dir.join("baselines.csv"), baseline_csv.as_bytes())?;
-    write_atomic(&dir.join("rrt_trials.csv"), trials_csv.as_bytes())?;
+    let (rows, rrt_trial_rows) = baselines(&root, rrt_trials)?;
 
     // ---- claims
     let find = |label: &str| {
@@ -1085,17 +1409,9 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
             .find(|r| r.label == label)
             .ok_or(format!("IK run `{label}` missing"))
     };
-    let (t_free, t_oca, t_no) = (
-        find("timed, no obstacle")?,
-        find("timed, O2, OCA")?,
-        find("timed, O2, no OCA")?,
-    );
-    let (n_free, n_oca, n_no) = (
-        find("native, no obstacle")?,
-        find("native, O2, OCA")?,
-        find("native, O2, no OCA")?,
-    );
-    let sensing = find("sensing + re-planning, O2, OCA")?;
+    let (t_free, t_oca, t_no) = (find(TIMED_FREE)?, find(TIMED_OCA)?, find(TIMED_NO_OCA)?);
+    let (n_free, n_oca, n_no) = (find(NATIVE_FREE)?, find(NATIVE_OCA)?, find(NATIVE_NO_OCA)?);
+    let sensing = find(SENSING)?;
     let in_check37 = (CHECK37_START[0]..=CHECK37_START[1]).contains(&w_start)
         && (CHECK37_END[0]..=CHECK37_END[1]).contains(&w_end);
     let o1_revealed = sensing
@@ -1108,9 +1424,9 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
         .iter()
         .find(|(n, _)| n == "O2")
         .and_then(|(_, t)| *t);
-    let fmt_t = |t: Option<f64>| t.map_or("never".to_string(), |t| format!("{t:.3} s"));
+    let sensor_range_mm = s.sensors.range() * 1e3;
     // Oscillating: the lateral velocity reverses at least twice (out, back, out again).
-    let oscillates = lat_rev >= 2;
+    let oscillates = lat_rev >= OSCILLATION_REVERSALS;
     let stays = t4.is_some_and(|t| {
         tan_plan
             .path
@@ -1118,8 +1434,8 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
             .filter(|p| p.time >= t)
             .all(|p| p.goal_distance <= s.goal_reached)
     });
-    let region_ok = region_overlap.iter().all(|&o| o > 0.5);
-    let check21 = |free: &IkRun, with: &IkRun, without: &IkRun| {
+    let region_ok = region_overlap.iter().all(|&o| o > REGION_COVERAGE);
+    let check21 = |free: &Motion, with: &Motion, without: &Motion| {
         free.to_goal.0 <= 2e-3
             && free.to_goal.1 <= 0.015
             && with.min_clearance() > without.min_clearance()
@@ -1159,7 +1475,7 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
             "the planner re-calculates quickly during 0.2–0.5 s",
             verdict::under_assumptions_if(in_check37),
             format!(
-                "with the assumed O1 (r = {:.0} mm at {:?} mm) the repulsion acts on the tool point (ρ ≤ ρ₀ = {:.0} mm) during {w_start:.3}–{w_end:.3} s ({} window(s), {rep_active} of {} planner steps) vs the paper's {:.1}–{:.1} s (SPEC check 37 bounds: start in [{}, {}], end in [{}, {}] s; SPEC reference 0.17–0.57 s); the field is re-evaluated every {:.0} ms step, and in the sensing run O1 is read at {} (the tool capsule is within the 10 mm range of O1 at the start) and O2 at {}: {} re-plan(s)",
+                "with the assumed O1 (r = {:.0} mm at {:?} mm) the repulsion acts on the tool point (ρ ≤ ρ₀ = {:.0} mm) during {w_start:.3}–{w_end:.3} s ({} window(s), {rep_active} of {} planner steps) vs the paper's {:.1}–{:.1} s (SPEC check 37 bounds: start in [{}, {}], end in [{}, {}] s; SPEC reference 0.17–0.57 s); the field is re-evaluated every {:.0} ms step, and in the sensing run O1 is read at {}{} and O2 at {}: {} re-plan(s)",
                 o1_radius * 1e3,
                 mm(o1_centre),
                 rho0 * 1e3,
@@ -1173,6 +1489,14 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
                 CHECK37_END[1],
                 tangential_options.dt * 1e3,
                 fmt_t(o1_revealed),
+                // Read on the first tick: the tool capsule starts within sensing range of O1.
+                if o1_revealed.is_some_and(|t| t <= 0.0) {
+                    format!(
+                        " (the tool capsule is within the {sensor_range_mm:.0} mm range of O1 at the start)"
+                    )
+                } else {
+                    String::new()
+                },
                 fmt_t(o2_revealed),
                 sensing.replans.len()
             ),
@@ -1182,7 +1506,7 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
             "the path segment shaped by the obstacle lies at (x, y, z) = (5–15, 5–20, 410–420) mm (printed \"(x, y, x)\", D3.2)",
             verdict::under_assumptions_if(region_ok),
             format!(
-                "tool path while ρ ≤ ρ₀: x {:.1}–{:.1}, y {:.1}–{:.1}, z {:.1}–{:.1} mm (SPEC reference x 6.4–18.9, y 8.0–24.9, z 408–420); the box covers {:.0} / {:.0} / {:.0} % of the paper's x / y / z ranges; the agreement rests on the spec's assumed O1 (the obstacle map of Fig. 21 is missing)",
+                "tool path while ρ ≤ ρ₀: x {:.1}–{:.1}, y {:.1}–{:.1}, z {:.1}–{:.1} mm (SPEC reference x 6.4–18.9, y 8.0–24.9, z 408–420); the box covers {:.0} / {:.0} / {:.0} % of the paper's x / y / z ranges (reproduced when each is above {:.0} %); the agreement rests on the spec's assumed O1 (the obstacle map of Fig. 21 is missing)",
                 box_lo[0],
                 box_hi[0],
                 box_lo[1],
@@ -1192,6 +1516,7 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
                 100.0 * region_overlap[0],
                 100.0 * region_overlap[1],
                 100.0 * region_overlap[2],
+                100.0 * REGION_COVERAGE,
             ),
         ),
         Claim::new(
@@ -1199,7 +1524,7 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
             "that segment is oscillating and non-smooth",
             verdict::under_assumptions_if(oscillates),
             format!(
-                "the lateral velocity (off the start–goal line) reverses {lat_rev} time(s) along the whole path (a single detour of {:.2} mm out and back reverses once; plain APF: {plain_lat_rev}, {:.2} mm), Cartesian velocity components reverse {comp_rev} time(s) (plain APF {plain_comp_rev}){}, and the commanded direction turns by at most {turn_in_max:.2}° per 1 ms step inside the window (mean {turn_in_mean:.3}°, against ≤ {turn_out_max:.3}° outside); the path is {:.2} mm long for a {:.2} mm chord inside the window. With the corrected FIRAS and tangential terms at 1 ms steps the detour is smooth{}",
+                "the lateral velocity (off the start–goal line) reverses {lat_rev} time(s) along the whole path (a single detour of {:.2} mm out and back reverses once, an oscillation at least {OSCILLATION_REVERSALS} times; plain APF: {plain_lat_rev}, {:.2} mm), Cartesian velocity components reverse {comp_rev} time(s) (plain APF {plain_comp_rev}){}, and the commanded direction turns by at most {turn_in_max:.2}° per 1 ms step inside the window (mean {turn_in_mean:.3}°, against ≤ {turn_out_max:.3}° outside); the path is {:.2} mm long for a {:.2} mm chord inside the window. With the corrected FIRAS and tangential terms at 1 ms steps the detour is smooth{}",
                 lat_offset * 1e3,
                 plain_lat_offset * 1e3,
                 if comp_rev == 0 {
@@ -1219,9 +1544,9 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
         Claim::new(
             "E9-goal-sphere",
             "the end effector reaches the 4 mm sphere around the goal and stays there (SPEC reference t ≈ 3.0 s)",
-            verdict::under_assumptions_if(stays && t4.is_some_and(|t| t <= 3.5)),
+            verdict::under_assumptions_if(stays && t4.is_some_and(|t| t <= CHECK37_GOAL_BY)),
             format!(
-                "planner path within {:.0} mm of the goal at {} and {} from then on (plain APF {}), {:.2} mm away at t = {duration} s (it converges to ε_goal = {:.1} mm at {:.2} s); clearance to O1 {:.2} mm (SPEC check 37: ≥ 2.5 mm, reference 3.3 mm; plain APF {:.2} mm); the smoothed timed reference ({:.0} mm/s, {:.1} m/s²) is within 4 mm at {} and at rest at the goal from {:.2} s",
+                "planner path within {:.0} mm of the goal at {} (SPEC check 37: by {CHECK37_GOAL_BY} s) and {} from then on (plain APF {}), {:.2} mm away at t = {duration} s (it converges to ε_goal = {:.1} mm at {:.2} s); clearance to O1 {:.2} mm (SPEC check 37: ≥ 2.5 mm, reference 3.3 mm; plain APF {:.2} mm); the smoothed timed reference ({:.0} mm/s, {:.1} m/s²) is within 4 mm at {} and at rest at the goal from {:.2} s",
                 s.goal_reached * 1e3,
                 fmt_t(t4),
                 if stays { "inside" } else { "not always inside" },
@@ -1279,9 +1604,9 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
         Claim::new(
             "E9-singular-start",
             "the start pose (0, 0, 400 mm, 0, 0, 0) is singular: the joint rates hit their limits at the start (SPEC E9 reference)",
-            verdict::under_assumptions_if(t_oca.limited().1.is_some_and(|t| t < 0.1)),
+            verdict::under_assumptions_if(t_oca.limited().1.is_some_and(|t| t < SINGULAR_WITHIN)),
             format!(
-                "timed reference: {} velocity-limited steps, first at {}, last at {}; native timing: first at {}; peak rate as a fraction of its limit, per joint (with OCA, timed) {}",
+                "timed reference: {} velocity-limited steps, first at {} (at the start: before {SINGULAR_WITHIN} s), last at {}; native timing: first at {}; peak rate as a fraction of its limit, per joint (with OCA, timed) {}",
                 t_oca.limited().0,
                 fmt_t(t_oca.limited().1),
                 fmt_t(t_oca.limited().2),
@@ -1319,244 +1644,592 @@ pub fn run(dir: &Path, budget: Budget) -> Result<Experiment, String> {
 
     // ---- errata
     let errata = vec![
-        json!({
-            "id": "D3.2", "equation": "Ch. V, text on Fig. 22",
-            "printed": "oscillating segment at (x, y, x) = (5–15, 5–20, 410–420) mm",
-            "corrected": "(x, y, z) = (5–15, 5–20, 410–420) mm",
-            "evidence": format!("the path inside O1's influence spans z {:.1}–{:.1} mm and x {:.1}–{:.1} mm: the third range is z (x cannot be both 5–15 and 410–420 mm)", box_lo[2], box_hi[2], box_lo[0], box_hi[0]),
-        }),
-        json!({
-            "id": "D2.22", "equation": "eqs. 46–47 (repulsive potential and force)",
-            "printed": "U_rep with d(P_g − P_o), 1/d² and 1/P_o inside the bracket, active when d(P_g − P_c) ≤ r; force with the bracket squared",
-            "corrected": "FIRAS: U_rep = ½η(1/ρ − 1/ρ₀)² for ρ ≤ ρ₀, F_rep = η(1/ρ − 1/ρ₀)(1/ρ²) n̂, ρ the tool–obstacle surface distance",
-            "evidence": format!("with the printed activation (goal–tool distance ≤ ρ₀ = {:.0} mm) no repulsion can act near O1, whose surface is {:.1} mm from the goal: the tool would follow the straight start–goal line, whose clearance to O1 is {:.2} mm (it passes through O1); the corrected field keeps {:.2} mm", rho0 * 1e3, goal_from_o1 * 1e3, line_clearance * 1e3, clearance * 1e3),
-        }),
-        json!({
-            "id": "D2.24", "equation": "eq. 51",
-            "printed": "F_total = −∇(U_att + U_rep + U_tan)",
-            "corrected": "F_total = F_att + Σ_j (F_rep,j + F_tan,j), F_tan = ‖F_rep‖ t̂ a non-conservative field (no potential)",
-            "evidence": format!("circulation ∮F·dl around a half-annulus about O1 (radii r + 1 and r + 8 mm, in the plane of the goal direction): total {:.4e} m²/s, tangential part {:.4e}, repulsive part {:.1e}, attractive part {:.1e}; a gradient field has zero circulation", circ_total, circ_tan, circ_rep, circ_att),
-        }),
-        json!({
-            "id": "D2.23", "equation": "eqs. 48–49 (tangential potential)",
-            "printed": "U_tan = ‖U_rep‖·[cos(θ_x + π/2), cos(θ_y + π/2), cos(θ_z + π/2)]ᵀ, F_tan = −∇U_tan",
-            "corrected": "F_tan,j = ‖F_rep,j‖ t̂_j, t̂_j the goal direction projected on the obstacle's tangent plane (fallback n̂ × e_z)",
-            "evidence": format!("with the corrected term the check-36 local minimum is escaped ({:?}, {:.2} mm from the goal) where plain APF stops at {:.1} mm ({:?})", check36_tan.report.status, check36_tan.report.final_goal_distance * 1e3, check36_plain.report.final_goal_distance * 1e3, check36_plain.report.status),
-        }),
+        Erratum {
+            id: "D3.2".into(),
+            equation: "Ch. V, text on Fig. 22".into(),
+            printed: "oscillating segment at (x, y, x) = (5–15, 5–20, 410–420) mm".into(),
+            corrected: "(x, y, z) = (5–15, 5–20, 410–420) mm".into(),
+            evidence: format!(
+                "the path inside O1's influence spans z {:.1}–{:.1} mm and x {:.1}–{:.1} mm: the third range is z (x cannot be both 5–15 and 410–420 mm)",
+                box_lo[2], box_hi[2], box_lo[0], box_hi[0]
+            ),
+        },
+        Erratum {
+            id: "D2.22".into(),
+            equation: "eqs. 46–47 (repulsive potential and force)".into(),
+            printed: "U_rep with d(P_g − P_o), 1/d² and 1/P_o inside the bracket, active when d(P_g − P_c) ≤ r; force with the bracket squared".into(),
+            corrected: "FIRAS: U_rep = ½η(1/ρ − 1/ρ₀)² for ρ ≤ ρ₀, F_rep = η(1/ρ − 1/ρ₀)(1/ρ²) n̂, ρ the tool–obstacle surface distance".into(),
+            evidence: format!(
+                "with the printed activation (goal–tool distance ≤ ρ₀ = {:.0} mm) no repulsion can act near O1, whose surface is {:.1} mm from the goal: the tool would follow the straight start–goal line, whose clearance to O1 is {:.2} mm (it passes through O1); the corrected field keeps {:.2} mm",
+                rho0 * 1e3,
+                goal_from_o1 * 1e3,
+                line_clearance * 1e3,
+                clearance * 1e3
+            ),
+        },
+        Erratum {
+            id: "D2.24".into(),
+            equation: "eq. 51".into(),
+            printed: "F_total = −∇(U_att + U_rep + U_tan)".into(),
+            corrected: "F_total = F_att + Σ_j (F_rep,j + F_tan,j), F_tan = ‖F_rep‖ t̂ a non-conservative field (no potential)".into(),
+            evidence: format!(
+                "circulation ∮F·dl around a half-annulus about O1 (radii r + 1 and r + 8 mm, in the plane of the goal direction): total {:.4e} m²/s, tangential part {:.4e}, repulsive part {:.1e}, attractive part {:.1e}; a gradient field has zero circulation",
+                circ_total, circ_tan, circ_rep, circ_att
+            ),
+        },
+        Erratum {
+            id: "D2.23".into(),
+            equation: "eqs. 48–49 (tangential potential)".into(),
+            printed: "U_tan = ‖U_rep‖·[cos(θ_x + π/2), cos(θ_y + π/2), cos(θ_z + π/2)]ᵀ, F_tan = −∇U_tan".into(),
+            corrected: "F_tan,j = ‖F_rep,j‖ t̂_j, t̂_j the goal direction projected on the obstacle's tangent plane (fallback n̂ × e_z)".into(),
+            evidence: format!(
+                "with the corrected term the check-36 local minimum is escaped ({:?}, {:.2} mm from the goal) where plain APF stops at {:.1} mm ({:?})",
+                check36_tan.report.status,
+                check36_tan.report.final_goal_distance * 1e3,
+                check36_plain.report.final_goal_distance * 1e3,
+                check36_plain.report.status
+            ),
+        },
     ];
 
-    // ---- summary
-    let window_json = |w: &InfluenceWindow| json!({"start_s": w.start, "end_s": w.end, "min_mm": mm(w.min), "max_mm": mm(w.max), "clearance_mm": w.clearance * 1e3});
-    let summary = json!({
-        "experiment": "planning",
-        "seed": SEED,
-        "scenario": "fixtures/scenarios/case-study.toml",
-        "planner": {
-            "options": {"k_att": tangential_options.k_att, "eta_mm4_per_s": tangential_options.eta * 1e12, "rho0_mm": rho0 * 1e3, "v_max_mm_s": tangential_options.v_max * 1e3, "dt_s": tangential_options.dt, "eps_goal_mm": tangential_options.eps_goal * 1e3, "goal_reached_mm": s.goal_reached * 1e3},
-            "tangential": {"status": format!("{:?}", tan_plan.report.status), "iterations": tan_plan.report.iterations, "path_length_mm": tan_plan.report.path_length * 1e3, "final_goal_distance_mm": tan_plan.report.final_goal_distance * 1e3, "median_time_ms": tan_ms, "o1_clearance_mm": clearance * 1e3, "within_goal_sphere_s": t4, "goal_distance_at_duration_mm": at_duration(&tan_plan.path) * 1e3},
-            "plain": {"status": format!("{:?}", plain_plan.report.status), "iterations": plain_plan.report.iterations, "path_length_mm": plain_plan.report.path_length * 1e3, "final_goal_distance_mm": plain_plan.report.final_goal_distance * 1e3, "median_time_ms": plain_ms, "o1_clearance_mm": plain_clearance * 1e3, "within_goal_sphere_s": plain_t4, "o1_window": plain_window.as_ref().map(window_json)},
-            "timing_repetitions": TIMING_REPETITIONS,
+    // ---- the result
+    let (with_oca_clearance_mm, without_oca_clearance_mm) =
+        (t_oca.min_clearance() * 1e3, t_no.min_clearance() * 1e3);
+    let timed_reference = TimedReference {
+        v_max_mm_s: timing.v_max * 1e3,
+        a_max_m_s2: timing.a_max,
+        omega_max_rad_s: timing.omega_max,
+        end_s: timed.end_time(),
+        max_smoothing_deviation_mm: timed.max_deviation() * 1e3,
+        within_goal_sphere_s: timed_t4,
+    };
+    let plan_run = |p: Plan, median_time_ms: f64, o1_clearance: f64, within: Option<f64>| PlanRun {
+        status: p.report.status,
+        iterations: p.report.iterations,
+        path_length_mm: p.report.path_length * 1e3,
+        final_goal_distance_mm: p.report.final_goal_distance * 1e3,
+        median_time_ms,
+        o1_clearance_mm: o1_clearance * 1e3,
+        within_goal_sphere_s: within,
+        path: p.path,
+    };
+    let goal_distance_at_duration_mm = at_duration(&tan_plan.path) * 1e3;
+    let planner = Planners {
+        options: PlannerSettings {
+            k_att: tangential_options.k_att,
+            eta_mm4_per_s: tangential_options.eta * 1e12,
+            rho0_mm: rho0 * 1e3,
+            v_max_mm_s: tangential_options.v_max * 1e3,
+            dt_s: tangential_options.dt,
+            eps_goal_mm: tangential_options.eps_goal * 1e3,
+            goal_reached_mm: s.goal_reached * 1e3,
         },
-        "o1_influence": {
-            "windows": windows.iter().map(window_json).collect::<Vec<_>>(),
-            "start_s": finite_or_null(w_start), "end_s": finite_or_null(w_end),
-            "box_min_mm": box_lo, "box_max_mm": box_hi,
-            "paper_window_s": paper_window, "paper_region_mm": paper_region,
-            "region_overlap": region_overlap,
-            "check37_start_bounds_s": CHECK37_START, "check37_end_bounds_s": CHECK37_END, "check37_window_met": in_check37,
-            "turning_deg": {"inside_max": turn_in_max, "inside_mean": turn_in_mean, "inside_steps": turn_in_n, "outside_max": turn_out_max, "outside_mean": turn_out_mean, "plain_inside_max": plain_turn_max},
-            "lateral_velocity_reversals": lat_rev, "lateral_offset_mm": lat_offset * 1e3, "component_reversals": comp_rev,
-            "plain_lateral_velocity_reversals": plain_lat_rev, "plain_lateral_offset_mm": plain_lat_offset * 1e3, "plain_component_reversals": plain_comp_rev,
-            "oscillating": oscillates,
-            "window_path_length_mm": window_length * 1e3, "window_chord_mm": window_chord * 1e3,
-            "repulsion_active_steps": rep_active,
+        tangential: TangentialPlan {
+            run: plan_run(tan_plan, tan_ms, clearance, t4),
+            goal_distance_at_duration_mm,
         },
-        "min_o1_clearance_mm": clearance * 1e3,
-        "within_goal_sphere_s": t4,
-        "check36": {
-            "tangential": {"status": format!("{:?}", check36_tan.report.status), "final_goal_distance_mm": check36_tan.report.final_goal_distance * 1e3, "min_clearance_mm": check36_tan.report.min_clearance * 1e3},
-            "plain": {"status": format!("{:?}", check36_plain.report.status), "final_goal_distance_mm": check36_plain.report.final_goal_distance * 1e3},
+        plain: PlainPlan {
+            run: plan_run(plain_plan, plain_ms, plain_clearance, plain_t4),
+            o1_window: plain_window.as_ref().map(Window::of),
         },
-        "ik": {
-            "dt_s": IK_DT, "duration_s": duration,
-            "timed_reference": {"v_max_mm_s": timing.v_max * 1e3, "a_max_m_s2": timing.a_max, "omega_max_rad_s": timing.omega_max, "end_s": timed.end_time(), "max_smoothing_deviation_mm": timed.max_deviation() * 1e3, "within_goal_sphere_s": timed_t4},
-            "runs": ik.iter().map(|r| r.to_json(&o1)).collect::<Vec<_>>(),
-            "with_oca_clearance_mm": t_oca.min_clearance() * 1e3,
-            "without_oca_clearance_mm": t_no.min_clearance() * 1e3,
-            "check21_timed_met": check21_timed, "check21_native_met": check21_native,
-        },
-        "baselines": rows.iter().map(|r| json!({
-            "scene": r.scene, "planner": r.planner, "trials": r.trials, "successes": r.successes,
-            "success_rate": r.successes as f64 / r.trials as f64, "status": r.status,
-            "final_goal_distance_mm": r.final_goal_distance_mm, "path_length_mm": finite_or_null(r.path_length_mm),
-            "min_clearance_mm": finite_or_null(r.clearance_mm), "clearance_of": r.clearance_of,
-            "tool_clearance_mm": r.tool_clearance_mm.and_then(|d| d.is_finite().then_some(d)),
-            "iterations": r.iterations, "evaluations": r.evaluations, "evaluations_of": r.evaluations_of,
-            "median_time_ms": r.time_ms,
-        })).collect::<Vec<_>>(),
-        "rrt": {"seed": SEED, "trials": rrt_trials},
-        "claims": claims,
-        "errata": errata,
-    });
-    write_json(&dir.join("summary.json"), &summary)?;
-
-    // ---- report
-    let mut report = String::from("# E9 — planning and OCA-IK (Fig. 22)\n\n");
-    let _ = writeln!(
-        report,
-        "Scenario `fixtures/scenarios/case-study.toml` (O1 and O2 are SPEC E9's assumptions; SPEC §2.8 planner defaults).\n\n## Potential-field plan\n\n| planner | status | steps | path (mm) | clearance to O1 (mm) | O1 window (s) | within 4 mm of the goal | median time (ms) |\n|---|---|---|---|---|---|---|---|"
-    );
-    for (label, p, c, w, t, ms) in [
-        ("APF + tangential", &tan_plan, clearance, window, t4, tan_ms),
-        (
-            "plain APF",
-            &plain_plan,
-            plain_clearance,
-            plain_window,
-            plain_t4,
-            plain_ms,
-        ),
-    ] {
-        let _ = writeln!(
-            report,
-            "| {label} | {:?} | {} | {:.2} | {:.2} | {} | {} | {ms:.3} |",
-            p.report.status,
-            p.report.iterations,
-            p.report.path_length * 1e3,
-            c * 1e3,
-            w.map_or("—".to_string(), |w| format!(
-                "{:.3}–{:.3}",
-                w.start, w.end
-            )),
-            fmt_t(t),
-        );
-    }
-    let _ = writeln!(
-        report,
-        "\n| O1 influence | measured | dissertation | SPEC reference |\n|---|---|---|---|\n| window (s) | {w_start:.3}–{w_end:.3} | {:.1}–{:.1} | 0.17–0.57 (check 37: start {}–{}, end {}–{}) |\n| x (mm) | {:.1}–{:.1} | {:.0}–{:.0} | 6.4–18.9 |\n| y (mm) | {:.1}–{:.1} | {:.0}–{:.0} | 8.0–24.9 |\n| z (mm) | {:.1}–{:.1} | {:.0}–{:.0} (printed as x, D3.2) | 408–420 |\n| min clearance (mm) | {:.2} | — | 3.3 (check 37: ≥ 2.5) |\n| direction change per step (°) | max {turn_in_max:.2}, mean {turn_in_mean:.3} (outside: max {turn_out_max:.3}) | \"oscillating, non-smooth\" | — |\n| lateral velocity reversals | {lat_rev} (detour {:.2} mm; velocity components reversing: {comp_rev}) | \"oscillating\" | — |",
-        paper_window[0],
-        paper_window[1],
-        CHECK37_START[0],
-        CHECK37_START[1],
-        CHECK37_END[0],
-        CHECK37_END[1],
-        box_lo[0],
-        box_hi[0],
-        paper_region[0][0],
-        paper_region[0][1],
-        box_lo[1],
-        box_hi[1],
-        paper_region[1][0],
-        paper_region[1][1],
-        box_lo[2],
-        box_hi[2],
-        paper_region[2][0],
-        paper_region[2][1],
-        clearance * 1e3,
-        lat_offset * 1e3,
-    );
-    let _ = writeln!(
-        report,
-        "\n## OCA-IK (velocity level, {:.0} Hz, {duration} s)\n\n`timed`: the smoothed reference of `reference_of` ({:.0} mm/s, {:.1} m/s², at rest at the goal from {:.2} s); `native`: the planner's own 1 ms samples, as the SPEC prototype used them; `re-planned`: the range sensors and the re-planner in the loop. Clearances are of the link capsules (r = 20 mm) to O2; O1 acts on the tool point only (SPEC Q45).\n\n| run | min link clearance (mm) | final main-task error (mm / rad) | largest main-task error (mm) | to the goal at {duration} s (mm / rad) | OCA rows active (s) | velocity-limited steps (first) | peak q̇/q̇_max | tool–O1 clearance (mm) |\n|---|---|---|---|---|---|---|---|---|",
-        1.0 / IK_DT,
-        timing.v_max * 1e3,
-        timing.a_max,
-        timed.end_time()
-    );
-    for r in &ik {
-        let (n, first, _) = r.limited();
-        let _ = writeln!(
-            report,
-            "| {} | {} | {:.3} / {:.5} | {:.2} | {:.3} / {:.5} | {} | {n} ({}) | {:.2} | {:.2} |",
-            r.label,
-            if r.min_clearance().is_finite() {
-                format!("{:.2}", r.min_clearance() * 1e3)
-            } else {
-                "—".into()
+        timing_repetitions: TIMING_REPETITIONS,
+    };
+    Ok(PlanningStudy {
+        seed: SEED,
+        scenario: SCENARIO,
+        planner,
+        o1_influence: O1Influence {
+            windows: windows.iter().map(Window::of).collect(),
+            start_s: window.map(|w| w.start),
+            end_s: window.map(|w| w.end),
+            box_min_mm: box_lo,
+            box_max_mm: box_hi,
+            paper_window_s: paper_window,
+            paper_region_mm: paper_region,
+            region_overlap,
+            check37_start_bounds_s: CHECK37_START,
+            check37_end_bounds_s: CHECK37_END,
+            check37_window_met: in_check37,
+            turning_deg: Turning {
+                inside_max: turn_in_max,
+                inside_mean: turn_in_mean,
+                inside_steps: turn_in_n,
+                outside_max: turn_out_max,
+                outside_mean: turn_out_mean,
+                plain_inside_max: plain_turn_max,
             },
-            r.last().position_error * 1e3,
-            r.last().orientation_error,
-            r.max_position_error() * 1e3,
-            r.to_goal.0 * 1e3,
-            r.to_goal.1,
-            intervals_text(&r.activation_intervals()),
-            fmt_t(first),
-            r.peak_rate_ratio.iter().copied().fold(0.0, f64::max),
-            point_clearance(&r.tool, [&o1]) * 1e3,
-        );
-    }
-    let _ = writeln!(
-        report,
-        "\nSPEC E9 reference: without obstacles 1.44 mm / 0.0087 rad at 4 s; with O2 4.64 mm without OCA and 5.86 mm with OCA, final error 3.10 mm. The singular start (θ₃ = 0) saturates the roll rates during the first second, so the tool lags the reference (largest main-task error above) and passes O1 at the tool–O1 clearance in the last column, not at the planned one. Sensing run: O1 read at {}, O2 at {}; re-plans at {} s; smallest capsule–O1 reading {} (O1 is handled on the tool point only, so the 20 mm tool capsule may overlap it: SPEC Q45).",
-        fmt_t(o1_revealed),
-        fmt_t(o2_revealed),
-        sensing
-            .replans
-            .iter()
-            .map(|t| format!("{t:.3}"))
-            .collect::<Vec<_>>()
-            .join(", "),
-        sensing
-            .capsule_o1
-            .map_or("none".into(), |d| format!("{:.2} mm", d * 1e3)),
-    );
-    let _ = writeln!(
-        report,
-        "\n## Baselines (`fixtures/scenarios/local-minima/`)\n\nAPF clearances are of the **tool point** to the obstacles; RRT-Connect's are of the **link capsules** (the tool point's in brackets). RRT-Connect: {rrt_trials} trials, seed {SEED}, streams 0–{}; its path length is the tool-tip path, median over the successful trials, its clearance the smallest over them. Times: wall time, median over {TIMING_REPETITIONS} repetitions (APF) or over the trials (RRT).\n\n| scene | planner | success | status | path length (mm) | min clearance (mm) | iterations | evaluations | time (ms) |\n|---|---|---|---|---|---|---|---|---|",
-        rrt_trials - 1
-    );
-    for r in &rows {
-        let _ = writeln!(
-            report,
-            "| {} | {} | {}/{} | {}{} | {:.1} | {:.2} ({}){} | {:.0} | {:.0} {} | {:.3} |",
-            r.scene,
-            r.planner,
-            r.successes,
-            r.trials,
-            r.status,
-            r.final_goal_distance_mm
-                .map_or(String::new(), |d| format!(", d_g = {d:.1} mm")),
-            r.path_length_mm,
-            r.clearance_mm,
-            r.clearance_of,
-            r.tool_clearance_mm
-                .map_or(String::new(), |d| format!(" [{d:.2} tool point]")),
-            r.iterations,
-            r.evaluations,
-            r.evaluations_of,
-            r.time_ms
-        );
-    }
-    report.push_str("\n## Claims\n\n| id | claim | verdict | evidence |\n|---|---|---|---|\n");
-    for c in &claims {
-        let _ = writeln!(
-            report,
-            "| {} | {} | {} | {} |",
-            c.id,
-            cell(&c.statement),
-            c.verdict,
-            cell(&c.evidence)
-        );
-    }
-    report.push_str("\n## Errata\n\n| id | equation | printed | corrected | evidence |\n|---|---|---|---|---|\n");
-    for e in summary["errata"].as_array().into_iter().flatten() {
-        let _ = writeln!(
-            report,
-            "| {} | {} | {} | {} | {} |",
-            cell(e["id"].as_str().unwrap_or("")),
-            cell(e["equation"].as_str().unwrap_or("")),
-            cell(e["printed"].as_str().unwrap_or("")),
-            cell(e["corrected"].as_str().unwrap_or("")),
-            cell(e["evidence"].as_str().unwrap_or(""))
-        );
-    }
-    report.push_str("\nFigures: `fig22_tool_path.svg`, `fig_o1_clearance.svg`, `fig_ik.svg`. Data: `path.csv`, `baselines.csv`, `rrt_trials.csv`, `summary.json`.\n");
-    write_atomic(&dir.join("report.md"), report.as_bytes())?;
-    Ok(Experiment {
-        name: "planning".into(),
+            lateral_velocity_reversals: lat_rev,
+            lateral_offset_mm: lat_offset * 1e3,
+            component_reversals: comp_rev,
+            plain_lateral_velocity_reversals: plain_lat_rev,
+            plain_lateral_offset_mm: plain_lat_offset * 1e3,
+            plain_component_reversals: plain_comp_rev,
+            oscillating: oscillates,
+            window_path_length_mm: window_length * 1e3,
+            window_chord_mm: window_chord * 1e3,
+            repulsion_active_steps: rep_active,
+        },
+        min_o1_clearance_mm: clearance * 1e3,
+        within_goal_sphere_s: t4,
+        check36: Check36 {
+            tangential: MidpointEscape {
+                status: check36_tan.report.status,
+                final_goal_distance_mm: check36_tan.report.final_goal_distance * 1e3,
+                min_clearance_mm: check36_tan.report.min_clearance * 1e3,
+            },
+            plain: MidpointPlan {
+                status: check36_plain.report.status,
+                final_goal_distance_mm: check36_plain.report.final_goal_distance * 1e3,
+            },
+        },
+        ik: IkStudy {
+            dt_s: IK_DT,
+            duration_s: duration,
+            timed_reference,
+            runs: ik.into_iter().map(|m| m.summary(&o1)).collect(),
+            with_oca_clearance_mm,
+            without_oca_clearance_mm,
+            check21_timed_met: check21_timed,
+            check21_native_met: check21_native,
+        },
+        baselines: rows,
+        rrt: RrtSettings {
+            seed: SEED,
+            trials: rrt_trials,
+        },
         claims,
-        summary,
+        errata,
+        geometry: Geometry {
+            start: start.translation,
+            goal: goal.translation,
+            o1,
+            o1_centre,
+            o1_radius,
+            rho0,
+            goal_reached: s.goal_reached,
+            surface_of_influence: s.surface_of_influence,
+        },
+        rrt_trials: rrt_trial_rows,
     })
+}
+
+// ---------------------------------------------------------------------------------------
+// Outputs: everything below draws and writes from the typed result only.
+
+impl Outcome for PlanningStudy {
+    const NAME: &'static str = "planning";
+
+    fn claims(&self) -> &[Claim] {
+        &self.claims
+    }
+
+    fn seed(&self) -> Option<u64> {
+        Some(self.seed)
+    }
+
+    fn write_files(&self, dir: &Path) -> Result<(), String> {
+        let g = &self.geometry;
+        let (tangential, plain) = (
+            &self.planner.tangential.run.path,
+            &self.planner.plain.run.path,
+        );
+        let o1 = &self.o1_influence;
+        fig22(
+            &dir.join("fig22_tool_path.svg"),
+            &Fig22 {
+                tangential,
+                plain,
+                o1: (g.o1_centre, g.o1_radius),
+                rho0: g.rho0,
+                start: g.start,
+                goal: g.goal,
+                goal_reached: g.goal_reached,
+                influence_box: o1.start_s.map(|_| (o1.box_min_mm, o1.box_max_mm)),
+                paper_region: o1.paper_region_mm,
+            },
+        )?;
+        self.fig_o1_clearance(&dir.join("fig_o1_clearance.svg"))?;
+        self.fig_ik(&dir.join("fig_ik.svg"))?;
+        write_atomic(&dir.join("path.csv"), self.path_csv().as_bytes())?;
+        write_atomic(&dir.join("baselines.csv"), self.baselines_csv().as_bytes())?;
+        write_atomic(
+            &dir.join("rrt_trials.csv"),
+            self.rrt_trials_csv().as_bytes(),
+        )?;
+        write_atomic(&dir.join("report.md"), self.report()?.as_bytes())
+    }
+}
+
+impl PlanningStudy {
+    /// The IK run labelled `label`.
+    fn ik_run(&self, label: &str) -> Option<&IkRun> {
+        self.ik.runs.iter().find(|r| r.label == label)
+    }
+
+    /// ρ, the tool point's clearance to O1 (mm).
+    fn rho_mm(&self, p: &PathSample) -> f64 {
+        self.geometry.o1.distance_to_point(p.position).0 * 1e3
+    }
+
+    /// `fig_o1_clearance.svg`: ρ(t) of both plans against ρ₀ and the paper's window.
+    fn fig_o1_clearance(&self, path: &Path) -> Result<(), String> {
+        let rho0 = self.geometry.rho0;
+        let paper_window = self.o1_influence.paper_window_s;
+        let series_over_time = |path: &[PathSample]| {
+            path.iter()
+                .filter(|p| p.time <= 1.5)
+                .map(|p| (p.time, self.rho_mm(p)))
+                .collect::<Vec<_>>()
+        };
+        line_plot(
+            path,
+            "Tool-point clearance to O1 over time (influence while ≤ ρ₀)",
+            "t (s)",
+            "ρ (mm)",
+            &[
+                Series {
+                    label: "APF + tangential".into(),
+                    points: series_over_time(&self.planner.tangential.run.path),
+                },
+                Series {
+                    label: "plain APF".into(),
+                    points: series_over_time(&self.planner.plain.run.path),
+                },
+                Series {
+                    label: "ρ₀".into(),
+                    points: vec![(0.0, rho0 * 1e3), (1.5, rho0 * 1e3)],
+                },
+                Series {
+                    label: format!(
+                        "paper window {:.1}–{:.1} s",
+                        paper_window[0], paper_window[1]
+                    ),
+                    points: vec![
+                        (paper_window[0], 0.0),
+                        (paper_window[0], rho0 * 1e3),
+                        (paper_window[1], rho0 * 1e3),
+                        (paper_window[1], 0.0),
+                    ],
+                },
+            ],
+        )
+    }
+
+    /// `fig_ik.svg`: link–O2 clearance, main-task error and velocity scaling over time.
+    fn fig_ik(&self, path: &Path) -> Result<(), String> {
+        let ik_series = |label: &str, f: &dyn Fn(&StepRecord) -> f64| {
+            let run = self.ik_run(label);
+            Series {
+                label: run.map_or(String::new(), |r| r.label.clone()),
+                points: run.map_or(Vec::new(), |r| {
+                    r.records
+                        .iter()
+                        .step_by(5)
+                        .map(|x| (x.t, f(x)))
+                        .filter(|p| p.1.is_finite())
+                        .collect()
+                }),
+            }
+        };
+        let clearance_mm = |r: &StepRecord| r.min_clearance * 1e3;
+        let error_mm = |r: &StepRecord| r.position_error * 1e3;
+        let scale = |r: &StepRecord| r.velocity_scale.log10();
+        let soi = self.geometry.surface_of_influence;
+        let mut clearance_series = vec![
+            ik_series(TIMED_OCA, &clearance_mm),
+            ik_series(TIMED_NO_OCA, &clearance_mm),
+            ik_series(SENSING, &clearance_mm),
+        ];
+        clearance_series.push(Series {
+            label: "R_o".into(),
+            points: vec![(0.0, soi * 1e3), (self.ik.duration_s, soi * 1e3)],
+        });
+        panels(
+            path,
+            "E9 OCA-IK on the timed reference (1 kHz, 4 s)",
+            &[
+                Panel {
+                    title: "(a) min link–O2 clearance (coinciding runs overlap)".into(),
+                    x_label: "t (s)".into(),
+                    y_label: "d_c (mm)".into(),
+                    series: clearance_series,
+                    equal_axes: false,
+                    lines: true,
+                },
+                Panel {
+                    title: "(b) main-task position error".into(),
+                    x_label: "t (s)".into(),
+                    y_label: "‖p_d − p_t‖ (mm)".into(),
+                    series: vec![
+                        ik_series(TIMED_FREE, &error_mm),
+                        ik_series(TIMED_OCA, &error_mm),
+                        ik_series(TIMED_NO_OCA, &error_mm),
+                    ],
+                    equal_axes: false,
+                    lines: true,
+                },
+                Panel {
+                    title: "(c) velocity scaling factor".into(),
+                    x_label: "t (s)".into(),
+                    y_label: "log10 scale (0: within q̇_max)".into(),
+                    series: vec![ik_series(TIMED_OCA, &scale), ik_series(NATIVE_OCA, &scale)],
+                    equal_axes: false,
+                    lines: true,
+                },
+            ],
+            3,
+        )
+    }
+
+    /// `path.csv`: the tangential plan's samples.
+    fn path_csv(&self) -> String {
+        let mut csv =
+            String::from("t_s,x_mm,y_mm,z_mm,goal_distance_mm,o1_clearance_mm,active,speed_mm_s\n");
+        for p in &self.planner.tangential.run.path {
+            let v = mm(p.position);
+            let _ = writeln!(
+                csv,
+                "{:.3},{:.4},{:.4},{:.4},{:.4},{:.4},{},{:.3}",
+                p.time,
+                v[0],
+                v[1],
+                v[2],
+                p.goal_distance * 1e3,
+                self.rho_mm(p),
+                p.active,
+                p.velocity.length() * 1e3
+            );
+        }
+        csv
+    }
+
+    /// `baselines.csv`: the baseline table.
+    fn baselines_csv(&self) -> String {
+        let mut csv = String::from(
+            "scene,planner,trials,successes,success_rate,status,final_goal_distance_mm,path_length_mm,min_clearance_mm,clearance_of,tool_clearance_mm,iterations,evaluations,evaluations_of,time_ms\n",
+        );
+        for r in &self.baselines {
+            let _ = writeln!(
+                csv,
+                "{},{},{},{},{:.3},{},{},{:.3},{:.4},{},{},{},{},{},{:.4}",
+                r.scene,
+                r.planner,
+                r.trials,
+                r.successes,
+                r.success_rate,
+                r.status,
+                r.final_goal_distance_mm
+                    .map_or(String::new(), |d| format!("{d:.3}")),
+                r.path_length_mm,
+                r.min_clearance_mm,
+                r.clearance_of,
+                r.tool_clearance_mm
+                    .map_or(String::new(), |d| format!("{d:.4}")),
+                r.iterations,
+                r.evaluations,
+                r.evaluations_of,
+                r.median_time_ms
+            );
+        }
+        csv
+    }
+
+    /// `rrt_trials.csv`: one row per RRT-Connect trial.
+    fn rrt_trials_csv(&self) -> String {
+        let mut csv = String::from(
+            "scene,stream,status,iterations,nodes,collision_checks,time_ms,tool_path_length_mm,capsule_clearance_mm,tool_clearance_mm\n",
+        );
+        for t in &self.rrt_trials {
+            let _ = writeln!(
+                csv,
+                "{},{},{:?},{},{},{},{:.3},{:.3},{:.4},{:.4}",
+                t.scene,
+                t.stream,
+                t.status,
+                t.iterations,
+                t.nodes,
+                t.collision_checks,
+                t.time_ms,
+                t.tool_path_length_mm,
+                t.capsule_clearance_mm,
+                t.tool_clearance_mm
+            );
+        }
+        csv
+    }
+
+    /// `report.md`.
+    fn report(&self) -> Result<String, String> {
+        let o1 = &self.o1_influence;
+        let (paper_window, paper_region) = (o1.paper_window_s, o1.paper_region_mm);
+        let (box_lo, box_hi) = (o1.box_min_mm, o1.box_max_mm);
+        let t = &o1.turning_deg;
+        let (w_start, w_end) = (o1.start_s.unwrap_or(f64::NAN), o1.end_s.unwrap_or(f64::NAN));
+        let mut report = String::from("# E9 — planning and OCA-IK (Fig. 22)\n\n");
+        let _ = writeln!(
+            report,
+            "Scenario `{}` (O1 and O2 are SPEC E9's assumptions; SPEC §2.8 planner defaults).\n\n## Potential-field plan\n\n| planner | status | steps | path (mm) | clearance to O1 (mm) | O1 window (s) | within 4 mm of the goal | median time (ms) |\n|---|---|---|---|---|---|---|---|",
+            self.scenario
+        );
+        let tangential_window = o1.start_s.zip(o1.end_s);
+        let plain_window = self.planner.plain.o1_window.map(|w| (w.start_s, w.end_s));
+        for (label, p, w) in [
+            (
+                "APF + tangential",
+                &self.planner.tangential.run,
+                tangential_window,
+            ),
+            ("plain APF", &self.planner.plain.run, plain_window),
+        ] {
+            let _ = writeln!(
+                report,
+                "| {label} | {:?} | {} | {:.2} | {:.2} | {} | {} | {:.3} |",
+                p.status,
+                p.iterations,
+                p.path_length_mm,
+                p.o1_clearance_mm,
+                w.map_or("—".to_string(), |(a, b)| format!("{a:.3}–{b:.3}")),
+                fmt_t(p.within_goal_sphere_s),
+                p.median_time_ms,
+            );
+        }
+        let _ = writeln!(
+            report,
+            "\n| O1 influence | measured | dissertation | SPEC reference |\n|---|---|---|---|\n| window (s) | {w_start:.3}–{w_end:.3} | {:.1}–{:.1} | 0.17–0.57 (check 37: start {}–{}, end {}–{}) |\n| x (mm) | {:.1}–{:.1} | {:.0}–{:.0} | 6.4–18.9 |\n| y (mm) | {:.1}–{:.1} | {:.0}–{:.0} | 8.0–24.9 |\n| z (mm) | {:.1}–{:.1} | {:.0}–{:.0} (printed as x, D3.2) | 408–420 |\n| min clearance (mm) | {:.2} | — | 3.3 (check 37: ≥ 2.5) |\n| direction change per step (°) | max {:.2}, mean {:.3} (outside: max {:.3}) | \"oscillating, non-smooth\" | — |\n| lateral velocity reversals | {} (detour {:.2} mm; velocity components reversing: {}) | \"oscillating\" | — |",
+            paper_window[0],
+            paper_window[1],
+            o1.check37_start_bounds_s[0],
+            o1.check37_start_bounds_s[1],
+            o1.check37_end_bounds_s[0],
+            o1.check37_end_bounds_s[1],
+            box_lo[0],
+            box_hi[0],
+            paper_region[0][0],
+            paper_region[0][1],
+            box_lo[1],
+            box_hi[1],
+            paper_region[1][0],
+            paper_region[1][1],
+            box_lo[2],
+            box_hi[2],
+            paper_region[2][0],
+            paper_region[2][1],
+            self.min_o1_clearance_mm,
+            t.inside_max,
+            t.inside_mean,
+            t.outside_max,
+            o1.lateral_velocity_reversals,
+            o1.lateral_offset_mm,
+            o1.component_reversals,
+        );
+        let (ik, timed) = (&self.ik, &self.ik.timed_reference);
+        let duration = ik.duration_s;
+        let _ = writeln!(
+            report,
+            "\n## OCA-IK (velocity level, {:.0} Hz, {duration} s)\n\n`timed`: the smoothed reference of `reference_of` ({:.0} mm/s, {:.1} m/s², at rest at the goal from {:.2} s); `native`: the planner's own 1 ms samples, as the SPEC prototype used them; `re-planned`: the range sensors and the re-planner in the loop. Clearances are of the link capsules (r = 20 mm) to O2; O1 acts on the tool point only (SPEC Q45).\n\n| run | min link clearance (mm) | final main-task error (mm / rad) | largest main-task error (mm) | to the goal at {duration} s (mm / rad) | OCA rows active (s) | velocity-limited steps (first) | peak q̇/q̇_max | tool–O1 clearance (mm) |\n|---|---|---|---|---|---|---|---|---|",
+            1.0 / ik.dt_s,
+            timed.v_max_mm_s,
+            timed.a_max_m_s2,
+            timed.end_s
+        );
+        for r in &ik.runs {
+            let intervals: Vec<(f64, f64, usize)> = r
+                .activation_intervals_s
+                .iter()
+                .map(|a| (a.start, a.end, a.max_rows))
+                .collect();
+            let _ = writeln!(
+                report,
+                "| {} | {} | {:.3} / {:.5} | {:.2} | {:.3} / {:.5} | {} | {} ({}) | {:.2} | {:.2} |",
+                r.label,
+                r.min_link_clearance_mm
+                    .map_or("—".into(), |d| format!("{d:.2}")),
+                r.final_main_task_error_mm,
+                r.final_main_task_error_rad,
+                r.max_main_task_error_mm,
+                r.error_to_goal_mm,
+                r.error_to_goal_rad,
+                intervals_text(&intervals),
+                r.velocity_limited_steps,
+                fmt_t(r.first_velocity_limited_s),
+                r.peak_rate_over_limit.iter().copied().fold(0.0, f64::max),
+                r.tool_o1_clearance_mm,
+            );
+        }
+        let sensing = self
+            .ik_run(SENSING)
+            .ok_or(format!("IK run `{SENSING}` missing"))?;
+        let _ = writeln!(
+            report,
+            "\nSPEC E9 reference: without obstacles 1.44 mm / 0.0087 rad at 4 s; with O2 4.64 mm without OCA and 5.86 mm with OCA, final error 3.10 mm. The singular start (θ₃ = 0) saturates the roll rates during the first second, so the tool lags the reference (largest main-task error above) and passes O1 at the tool–O1 clearance in the last column, not at the planned one. Sensing run: O1 read at {}, O2 at {}; re-plans at {} s; smallest capsule–O1 reading {} (O1 is handled on the tool point only, so the 20 mm tool capsule may overlap it: SPEC Q45).",
+            fmt_t(sensing.revealed_at("O1")),
+            fmt_t(sensing.revealed_at("O2")),
+            sensing
+                .replans_s
+                .iter()
+                .map(|t| format!("{t:.3}"))
+                .collect::<Vec<_>>()
+                .join(", "),
+            sensing
+                .capsule_o1_min_reading_mm
+                .map_or("none".into(), |d| format!("{d:.2} mm")),
+        );
+        let rrt_trials = self.rrt.trials;
+        let _ = writeln!(
+            report,
+            "\n## Baselines (`fixtures/scenarios/local-minima/`)\n\nAPF clearances are of the **tool point** to the obstacles; RRT-Connect's are of the **link capsules** (the tool point's in brackets). RRT-Connect: {rrt_trials} trials, seed {}, streams 0–{}; its path length is the tool-tip path, median over the successful trials, its clearance the smallest over them. Times: wall time, median over {} repetitions (APF) or over the trials (RRT).\n\n| scene | planner | success | status | path length (mm) | min clearance (mm) | iterations | evaluations | time (ms) |\n|---|---|---|---|---|---|---|---|---|",
+            self.rrt.seed,
+            rrt_trials.saturating_sub(1),
+            self.planner.timing_repetitions,
+        );
+        for r in &self.baselines {
+            let _ = writeln!(
+                report,
+                "| {} | {} | {}/{} | {}{} | {:.1} | {:.2} ({}){} | {:.0} | {:.0} {} | {:.3} |",
+                r.scene,
+                r.planner,
+                r.successes,
+                r.trials,
+                r.status,
+                r.final_goal_distance_mm
+                    .map_or(String::new(), |d| format!(", d_g = {d:.1} mm")),
+                r.path_length_mm,
+                r.min_clearance_mm,
+                r.clearance_of,
+                r.tool_clearance_mm
+                    .map_or(String::new(), |d| format!(" [{d:.2} tool point]")),
+                r.iterations,
+                r.evaluations,
+                r.evaluations_of,
+                r.median_time_ms
+            );
+        }
+        report.push_str("\n## Claims\n\n| id | claim | verdict | evidence |\n|---|---|---|---|\n");
+        for c in &self.claims {
+            let _ = writeln!(
+                report,
+                "| {} | {} | {} | {} |",
+                c.id,
+                cell(&c.statement),
+                c.verdict,
+                cell(&c.evidence)
+            );
+        }
+        report.push_str("\n## Errata\n\n| id | equation | printed | corrected | evidence |\n|---|---|---|---|---|\n");
+        for e in &self.errata {
+            let _ = writeln!(
+                report,
+                "| {} | {} | {} | {} | {} |",
+                cell(&e.id),
+                cell(&e.equation),
+                cell(&e.printed),
+                cell(&e.corrected),
+                cell(&e.evidence)
+            );
+        }
+        report.push_str("\nFigures: `fig22_tool_path.svg`, `fig_o1_clearance.svg`, `fig_ik.svg`. Data: `path.csv`, `baselines.csv`, `rrt_trials.csv`, `summary.json`.\n");
+        Ok(report)
+    }
 }
 
 /// Text for one Markdown table cell: `|` escaped.
