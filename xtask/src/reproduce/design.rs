@@ -396,10 +396,6 @@ impl Outcome for DesignStudy {
         &self.claims
     }
 
-    fn seed(&self) -> Option<u64> {
-        Some(self.seed)
-    }
-
     fn write_files(&self, dir: &Path) -> Result<(), String> {
         self.objective_space_figure(dir)?;
         self.utility_figures(dir)?;

@@ -372,10 +372,6 @@ impl Outcome for StaticTorques {
         &self.claims
     }
 
-    fn seed(&self) -> Option<u64> {
-        Some(self.seed)
-    }
-
     fn write_files(&self, dir: &Path) -> Result<(), String> {
         write_atomic(&dir.join("static_torques.csv"), self.csv().as_bytes())?;
         let series = |kind: JointKind| -> Vec<Series> {

@@ -274,10 +274,6 @@ impl Outcome for KinematicTables {
         &self.claims
     }
 
-    fn seed(&self) -> Option<u64> {
-        Some(self.seed)
-    }
-
     fn write_files(&self, dir: &Path) -> Result<(), String> {
         write_atomic(&dir.join("report.md"), self.report().as_bytes())
     }

@@ -312,10 +312,6 @@ impl Outcome for ManipulabilityStudy {
         &self.claims
     }
 
-    fn seed(&self) -> Option<u64> {
-        self.seed
-    }
-
     fn write_files(&self, dir: &Path) -> Result<(), String> {
         self.figure(dir)?;
         write_atomic(&dir.join("report.md"), self.report()?.as_bytes())

@@ -196,9 +196,6 @@ pub trait Outcome: Serialize {
     /// Its claims, each with a verdict computed from the evidence.
     fn claims(&self) -> &[Claim];
 
-    /// The seed its random streams come from, when it has any.
-    fn seed(&self) -> Option<u64>;
-
     /// Writes the report, tables and figures (everything but `summary.json`) into `dir`.
     fn write_files(&self, dir: &Path) -> Result<(), String>;
 
@@ -412,7 +409,7 @@ pub fn run(names: &[String], out: &Path, budget: Budget) -> Result<(), Error> {
         let start = std::time::Instant::now();
         progress.set_message(name.to_string());
         let dir = experiment_dir(out, name).map_err(Error::Output)?;
-        let mut exp = match name {
+        let exp = match name {
             "kinematics" => write(&kinematics::run(&config)?, &dir, budget)?,
             "dynamics" => write(&dynamics::run(&config)?, &dir, budget)?,
             "design" => write(&design::run(&config)?, &dir, budget)?,
@@ -421,19 +418,14 @@ pub fn run(names: &[String], out: &Path, budget: Budget) -> Result<(), Error> {
             "workspace" => write(&workspace::run(&config)?, &dir, budget)?,
             "single-link" => write(&single_link::run(&config)?, &dir, budget)?,
             "robustness" => write(&robustness::run(&config)?, &dir, budget)?,
-            "planning" => planning::run(&dir, budget)?,
-            "case-study" => case_study::run(&dir, budget)?,
+            "planning" => write(&planning::run(&config)?, &dir, budget)?,
+            "case-study" => write(&case_study::run(&config)?, &dir, budget)?,
             other => {
                 return Err(Error::Input(format!(
                     "experiment `{other}` is listed but not wired"
                 )));
             }
         };
-        if let Some(summary) = exp.summary.as_object_mut() {
-            summary.insert("budget".into(), json!(budget.name()));
-        }
-        crate::output::write_json(&dir.join("summary.json"), &exp.summary)
-            .map_err(Error::Output)?;
         progress.suspend(|| {
             eprintln!(
                 "reproduce {name}: done in {:.2} s -> {}",

@@ -223,10 +223,6 @@ impl Outcome for RobustnessStudy {
         &self.claims
     }
 
-    fn seed(&self) -> Option<u64> {
-        Some(self.seed.first_draw_seed)
-    }
-
     fn write_files(&self, dir: &Path) -> Result<(), String> {
         write_atomic(&dir.join("runs.csv"), self.csv().as_bytes())?;
         // One panel per joint: the empirical distribution of log10 of the last-cycle error.

@@ -393,10 +393,6 @@ impl Outcome for SingleLinkComparison {
         &self.claims
     }
 
-    fn seed(&self) -> Option<u64> {
-        Some(DRAW_SEED)
-    }
-
     fn write_files(&self, dir: &Path) -> Result<(), String> {
         self.figures(dir)?;
         // CSV time series (decimated logs).

@@ -669,10 +669,6 @@ impl Outcome for SingularityTable {
         &self.claims
     }
 
-    fn seed(&self) -> Option<u64> {
-        Some(self.seed)
-    }
-
     fn write_files(&self, dir: &Path) -> Result<(), String> {
         write_atomic(&dir.join("table2_instances.csv"), self.csv().as_bytes())?;
         line_plot(

@@ -480,10 +480,6 @@ impl Outcome for WorkspaceStudy {
         &self.claims
     }
 
-    fn seed(&self) -> Option<u64> {
-        Some(self.seed)
-    }
-
     fn write_files(&self, dir: &Path) -> Result<(), String> {
         let c = &self.clouds;
         grid_panels(
