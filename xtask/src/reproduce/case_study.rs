@@ -539,9 +539,6 @@ impl Outcome for CaseStudy {
         &self.claims
     }
 
-    /// The eq. 79 disturbance seed (it drives both plants); the seeded plant's draw has its
-    /// own, `seed.uncertainty`, and the summary records both.
-
     fn write_files(&self, dir: &Path) -> Result<(), String> {
         self.fig22(&dir.join("fig22_tool_path.svg"))?;
         let smc = self.seeded_run("smc-sign")?;
