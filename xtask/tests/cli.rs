@@ -118,29 +118,7 @@ fn reproduce_analysis_experiments_state_their_claims() {
         .status()
         .expect("xtask runs");
     assert!(status.success());
-    // E4: Table 2 rows 1–9 are singular only through θ3 = nπ; rows 10–12 are not singular; no
-    // instance disagrees with the corrected set S1 ∪ S2.
-    let s = summary(&out, "singularity");
-    let rows = s["table2"].as_array().expect("table2 rows");
-    assert_eq!(rows.len(), 12);
-    for r in rows {
-        let row = r["row"].as_u64().expect("row number");
-        let want = if row <= 9 { "singular" } else { "not singular" };
-        assert_eq!(r["verdict"], want, "row {row}: {r}");
-    }
-    assert_eq!(s["table2_unexplained_instances"], 0);
-    // E5 units guard: κ of the translational block is the same in mm and m.
-    let m = summary(&out, "manipulability");
-    let (a, b) = (
-        m["units_guard"]["translational_block_condition_mm"]
-            .as_f64()
-            .expect("number"),
-        m["units_guard"]["translational_block_condition_m"]
-            .as_f64()
-            .expect("number"),
-    );
-    assert!((a - b).abs() <= 1e-9 * a, "{a} vs {b}");
-    // E6–E7: every figure exists and each claim has one of the three verdicts.
+    // Every figure exists.
     for f in [
         "workspace/fig18_module_workspace.svg",
         "workspace/fig19_module_vs_jpl_link.svg",
@@ -151,20 +129,24 @@ fn reproduce_analysis_experiments_state_their_claims() {
         let text = std::fs::read_to_string(out.join(f)).expect("figure exists");
         assert!(text.starts_with("<svg") && text.contains("</svg>"), "{f}");
     }
-    let w = summary(&out, "workspace");
-    assert!(
-        w["proposed"]["volume"]["volume_cm3"].as_f64() < w["jpl"]["volume"]["volume_cm3"].as_f64()
-    );
-    for claim in w["claims"].as_array().expect("claims") {
-        assert!(
-            [
-                "reproduced",
-                "reproduced under stated assumptions",
-                "not reproduced"
-            ]
-            .contains(&claim["verdict"].as_str().expect("verdict")),
-            "{claim}"
-        );
+    // The numbers are asserted on the typed results (the experiments' unit tests); here, that
+    // the command serialises them: every claim's verdict is one of the three words.
+    for experiment in ["singularity", "manipulability", "workspace"] {
+        let s = summary(&out, experiment);
+        assert_eq!(s["experiment"], experiment);
+        let claims = s["claims"].as_array().expect("claims");
+        assert!(!claims.is_empty(), "{experiment}");
+        for claim in claims {
+            assert!(
+                [
+                    "reproduced",
+                    "reproduced under stated assumptions",
+                    "not reproduced"
+                ]
+                .contains(&claim["verdict"].as_str().expect("verdict")),
+                "{claim}"
+            );
+        }
     }
     let _ = std::fs::remove_dir_all(&out);
 }
@@ -248,47 +230,40 @@ fn reproduce_never_overwrites_a_foreign_folder_silently() {
 
 #[test]
 fn reproduce_case_study_runs_the_whole_pipeline() {
-    let out = tmp("case-study");
-    let status = xtask()
-        .args(["reproduce", "case-study", "--out"])
-        .arg(&out)
-        .status()
-        .expect("xtask runs");
-    assert!(status.success());
-    let s = summary(&out, "case-study");
+    use xtask::reproduce::{Budget, Config, case_study, write};
+    let study = case_study::run(&Config::new(Budget::Full).expect("config")).expect("case study");
     // The sensors revealed obstacles and the planner re-planned; OCA kept the links clear.
-    assert!(
-        !s["kinematic"]["replans_s"]
-            .as_array()
-            .expect("times")
-            .is_empty()
-    );
-    assert!(s["kinematic"]["min_link_clearance_m"].as_f64().expect("m") > 0.0);
+    assert!(!study.kinematic.replans_s.is_empty());
+    assert!(study.kinematic.min_link_clearance_m > 0.0);
     // SMC and law B complete; law A diverges and is reported as such, never as a success.
-    for r in s["runs"].as_array().expect("runs") {
-        let completed = r["completed"].as_bool().expect("bool");
-        match r["controller"].as_str().expect("label") {
-            "belbic-smc-law-a" => assert!(!completed, "{r}"),
+    for r in &study.runs {
+        match r.controller.as_str() {
+            "belbic-smc-law-a" => assert!(!r.completed && !r.reached, "{r:?}"),
             _ => {
-                assert!(completed, "{r}");
+                assert!(r.completed, "{} on {}", r.controller, r.plant);
                 assert!(
-                    r["final_position_error_m"].as_f64().expect("m") < 0.02,
-                    "{r}"
+                    r.final_position_error_m < 0.02,
+                    "{} on {}",
+                    r.controller,
+                    r.plant
                 );
             }
         }
     }
+    let out = tmp("case-study");
+    let dir = out.join("case-study");
+    write(&study, &dir, Budget::Full).expect("written");
     for f in [
         "fig22_tool_path.svg",
         "fig23_task_errors.svg",
         "fig24_joint_errors.svg",
+        "summary.json",
+        "report.md",
     ] {
-        assert!(out.join("case-study").join(f).exists(), "{f}");
+        assert!(dir.join(f).exists(), "{f}");
     }
-    let replay: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(out.join("case-study/mujoco_replay_input.json")).expect("input"),
-    )
-    .expect("JSON");
+    let replay: serde_json::Value =
+        serde_json::from_str(&text(&dir.join("mujoco_replay_input.json"))).expect("JSON");
     assert_eq!(replay["tau"].as_array().expect("rows").len(), 1000);
 }
 
