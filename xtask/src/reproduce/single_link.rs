@@ -191,18 +191,17 @@ fn simulate(
     truth: &Model,
     nominal: &Model,
     opts: &modex_sim::LoopOptions,
-) -> Result<RunReport, String> {
-    let params = e8::controller_params(label).map_err(|e| e.to_string())?;
-    e8::simulate(&params, truth, nominal, opts).map_err(|e| e.to_string())
+) -> Result<RunReport, Error> {
+    let params = e8::controller_params(label)?;
+    Ok(e8::simulate(&params, truth, nominal, opts)?)
 }
 
 /// Runs E8 (its own 3-DOF module; the configuration's robot is not used).
 pub fn run(config: &Config) -> Result<SingleLinkComparison, Error> {
     let draws = config.budget.pick(DRAWS, 2);
     let desc = e8::description();
-    let nominal = Model::from_description(&desc).map_err(|e| e.to_string())?;
-    let worst = perturbed_model(&desc, &ParameterFactors::uniform(3, WORST_CASE))
-        .map_err(|e| e.to_string())?;
+    let nominal = Model::from_description(&desc)?;
+    let worst = perturbed_model(&desc, &ParameterFactors::uniform(3, WORST_CASE))?;
     // The worst-case runs, with series and logs, in parallel (order kept).
     let main: Vec<RunReport> = CONTROLLERS
         .par_iter()
@@ -225,10 +224,9 @@ pub fn run(config: &Config) -> Result<SingleLinkComparison, Error> {
     // Monte Carlo over 20 seeded ±10 % draws (seeds 0..20): the library sweep `robustness`
     // runs at a larger size.
     let mc_labels = ["smc-sign", "belbic-smc-law-b", "belbic-smc-law-a"];
-    let mc_config =
-        SingleLinkMonteCarloConfig::e8(&mc_labels, draws, DRAW_SEED).map_err(|e| e.to_string())?;
+    let mc_config = SingleLinkMonteCarloConfig::e8(&mc_labels, draws, DRAW_SEED)?;
     let mc: Vec<MonteCarloRun> = crate::output::run_all_with_progress(
-        &SingleLinkMonteCarlo::new(mc_config).map_err(|e| e.to_string())?,
+        &SingleLinkMonteCarlo::new(mc_config)?,
         "single-link: Monte Carlo runs",
     )?;
     let completed = |r: &MonteCarloRun| matches!(r.status, RunStatus::Completed);

@@ -42,7 +42,7 @@ pub const IOU_PIXEL: f64 = 0.005;
 /// Rotation angles of the axisymmetry metric (deg).
 pub const IOU_ANGLES_DEG: [f64; 3] = [15.0, 30.0, 45.0];
 
-fn single_module(r: f64) -> Result<Model, String> {
+fn single_module(r: f64) -> Result<Model, Error> {
     Model::from_description(&RobotDescription {
         name: format!("module-r{}mm", (r * 1000.0).round()),
         base_translation: [0.0; 3],
@@ -50,10 +50,10 @@ fn single_module(r: f64) -> Result<Model, String> {
         gravity: [0.0, 0.0, -9.81],
         modules: vec![defaults::extendable3([0.09, 0.09, r], [0.35, 0.30, 0.10])],
     })
-    .map_err(|e| e.to_string())
+    .map_err(Error::from)
 }
 
-fn single_jpl_link() -> Result<Model, String> {
+fn single_jpl_link() -> Result<Model, Error> {
     Model::from_description(&RobotDescription {
         name: "jpl-link".into(),
         base_translation: [0.0; 3],
@@ -61,7 +61,7 @@ fn single_jpl_link() -> Result<Model, String> {
         gravity: [0.0, 0.0, -9.81],
         modules: vec![defaults::serpentine2(0.3)],
     })
-    .map_err(|e| e.to_string())
+    .map_err(Error::from)
 }
 
 /// Tool positions with only the joints in `free` sampled (seeded, stream `stream`); the others
@@ -71,7 +71,7 @@ fn sample_subset(
     free: &[bool],
     samples: usize,
     stream: u64,
-) -> Result<Vec<DVec3>, String> {
+) -> Result<Vec<DVec3>, Error> {
     let mut rng = ChaCha8Rng::seed_from_u64(SEED);
     rng.set_stream(stream);
     let fixed: Vec<f64> = model
@@ -93,9 +93,7 @@ fn sample_subset(
                 .map(|(&f, &u0)| if f { rng.random::<f64>() } else { u0 })
                 .collect();
             let q = model.configuration_from_unit(&u);
-            tool_pose(model, &q)
-                .map(|g| g.translation)
-                .map_err(|e| e.to_string())
+            Ok(tool_pose(model, &q)?.translation)
         })
         .collect()
 }
@@ -272,25 +270,22 @@ pub struct ModuleClouds {
     pub jpl_link: Vec<DVec3>,
 }
 
-fn arm(name: &str, model: &Model, samples: usize) -> Result<ArmWorkspace, String> {
-    let e = |x: modex_kinematics::KinematicsError| x.to_string();
-    let volume = volume_with_convergence(model, samples, ARM_VOXEL, SEED).map_err(e)?;
-    let points = sample_tool_positions(model, samples, SEED).map_err(e)?;
+fn arm(name: &str, model: &Model, samples: usize) -> Result<ArmWorkspace, Error> {
+    let volume = volume_with_convergence(model, samples, ARM_VOXEL, SEED)?;
+    let points = sample_tool_positions(model, samples, SEED)?;
     let iou = IOU_ANGLES_DEG
         .iter()
         .map(|d| rotated_iou(&points, IOU_PIXEL, d.to_radians()))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(e)?;
+        .collect::<Result<Vec<_>, _>>()?;
     let planes = [Plane::Xy, Plane::Xz, Plane::Yz];
     let mut areas = [0.0; 3];
     for (area, &p) in areas.iter_mut().zip(&planes) {
-        *area = projection(&points, p, AREA_PIXEL).map_err(e)?.area();
+        *area = projection(&points, p, AREA_PIXEL)?.area();
     }
     let projections = planes
         .iter()
         .map(|&p| projection(&points, p, FIGURE_PIXEL))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(e)?;
+        .collect::<Result<Vec<_>, _>>()?;
     Ok(ArmWorkspace {
         name: name.into(),
         volume: VolumeSummary::from(&volume),
@@ -301,8 +296,7 @@ fn arm(name: &str, model: &Model, samples: usize) -> Result<ArmWorkspace, String
             xz: areas[1] * 1e4,
             yz: areas[2] * 1e4,
         },
-        mirror_iou_yz: modex_kinematics::analysis::workspace::mirror_iou_yz(&points, IOU_PIXEL)
-            .map_err(|e| e.to_string())?,
+        mirror_iou_yz: modex_kinematics::analysis::workspace::mirror_iou_yz(&points, IOU_PIXEL)?,
         projections,
     })
 }
