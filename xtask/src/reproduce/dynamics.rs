@@ -220,21 +220,13 @@ pub fn run(config: &Config) -> Result<StaticTorques, Error> {
         .iter()
         .map(|&i| model.screws_space[i].v.length())
         .fold(f64::INFINITY, f64::min);
-    let erratum =
-        |id: &str, equation: &str, printed: &str, corrected: &str, evidence: String| Erratum {
-            id: id.into(),
-            equation: equation.into(),
-            printed: printed.into(),
-            corrected: corrected.into(),
-            evidence,
-        };
     let round4 = |v: &[f64]| {
         v.iter()
             .map(|x| (x * 1e4).round() / 1e4)
             .collect::<Vec<_>>()
     };
     let errata = vec![
-        erratum(
+        Erratum::new(
             "D2.15",
             "eqs. 35-37 initialisation",
             "V0 = 0, dV0 = 0",
@@ -245,7 +237,7 @@ pub fn run(config: &Config) -> Result<StaticTorques, Error> {
                 scale(&phi_ref)
             ),
         ),
-        erratum(
+        Erratum::new(
             "D2.13",
             "joint screws S_i",
             "S_i = (w_i, 0) for every joint",
@@ -259,7 +251,7 @@ pub fn run(config: &Config) -> Result<StaticTorques, Error> {
                     .join(" and ")
             ),
         ),
-        erratum(
+        Erratum::new(
             "D2.16",
             "eq. 37",
             "Ad*_{f^-1_{i+1,i}}, tau_i = S_i^T F",
@@ -268,7 +260,7 @@ pub fn run(config: &Config) -> Result<StaticTorques, Error> {
                 "recursive tau equals the global form to {d_tau:.1e} (relative) over {states} states"
             ),
         ),
-        erratum(
+        Erratum::new(
             "D2.17",
             "eq. 38",
             "dV = G S dV + ...",
@@ -277,14 +269,14 @@ pub fn run(config: &Config) -> Result<StaticTorques, Error> {
                 "global M equals CRBA to {d_m:.1e}, global phi equals RNEA(q,0,0) to {d_phi:.1e}"
             ),
         ),
-        erratum(
+        Erratum::new(
             "D2.18",
             "eq. 39 J_t",
             "J_t = P_t G S",
             "J_t = P_t^T G S, the tool's body Jacobian",
             format!("equals the kinematic body Jacobian to {d_jt:.1e}"),
         ),
-        erratum(
+        Erratum::new(
             "Appendix G(q)",
             "Appendix",
             "G(q) = [g m11 ... g m77]^T",
@@ -295,7 +287,7 @@ pub fn run(config: &Config) -> Result<StaticTorques, Error> {
                 round4(&phi_ref)
             ),
         ),
-        erratum(
+        Erratum::new(
             "eq. 39 C",
             "C(q, qd) of eq. 39",
             "(used as the Coriolis matrix)",

@@ -242,16 +242,8 @@ pub fn run(config: &Config) -> Result<ManipulabilityStudy, Error> {
             ),
         ),
     ];
-    let erratum =
-        |id: &str, equation: &str, printed: &str, corrected: &str, evidence: String| Erratum {
-            id: id.into(),
-            equation: equation.into(),
-            printed: printed.into(),
-            corrected: corrected.into(),
-            evidence,
-        };
     let errata = vec![
-        erratum(
+        Erratum::new(
             "D2.7",
             "eq. 30",
             "C̃ = σ̃₁/σ̃₆ = 1.5·10⁻⁵",
@@ -261,14 +253,14 @@ pub fn run(config: &Config) -> Result<ManipulabilityStudy, Error> {
                 s_mm.condition_number, s_mm.inverse_condition_number
             ),
         ),
-        erratum(
+        Erratum::new(
             "D2.8",
             "eq. 24",
             "R = diag[θ̇₁,max … θ̇₁,max]; ν ≤ R⁻¹θ̇",
             "R = diag(θ̇ᵢ,max); ν = R⁻¹θ̇ (the ellipsoid is the image of ‖ν‖₂ ≤ 1)",
             "the box |νᵢ| ≤ 1 maps to a zonotope, not an ellipsoid".to_string(),
         ),
-        erratum(
+        Erratum::new(
             "D2.8",
             "eqs. 28–29",
             "axis-aligned aX² + bY² + cZ² ≤ 1",

@@ -116,6 +116,21 @@ pub struct Erratum {
     pub evidence: String,
 }
 
+impl Erratum {
+    /// An erratum: `id`, the `equation` it is in, what is `printed`, what is `corrected`, and
+    /// the `evidence` that shows it.
+    #[must_use]
+    pub fn new(id: &str, equation: &str, printed: &str, corrected: &str, evidence: String) -> Self {
+        Self {
+            id: id.into(),
+            equation: equation.into(),
+            printed: printed.into(),
+            corrected: corrected.into(),
+            evidence,
+        }
+    }
+}
+
 /// Why an experiment could not run.
 #[derive(Debug)]
 pub enum Error {
