@@ -53,6 +53,7 @@ fn check_lengths(model: &Model, data: &Data, inputs: [&[f64]; 3]) -> Result<(), 
         ("data.bias", data.bias.len()),
         ("data.u_over_d", data.u_over_d.len()),
         ("data.qdd_free", data.qdd_free.len()),
+        ("data.inv_d", data.inv_d.len()),
         ("data.qdd", data.qdd.len()),
         ("data.parent_from_joint", data.parent_from_joint.len()),
         ("data.axis_transform", data.axis_transform.len()),
@@ -188,6 +189,7 @@ fn articulated_step<X: JointFrame, A: Axis>(
     let qdd_free = (tau - A::project(&pa)) * inv_d;
     data.u_over_d[i] = u_over_d;
     data.qdd_free[i] = qdd_free;
+    data.inv_d[i] = inv_d;
     if i > 0 {
         let reduced = ia.sub_rank_one::<A>(&u_col, &u_over_d);
         let pa = pa + reduced.apply_velocity_product::<A>(&data.acceleration[i]) + u_col * qdd_free;
@@ -196,6 +198,74 @@ fn articulated_step<X: JointFrame, A: Axis>(
             reduced.reduced_in_parent_axis::<X, A>(&x),
             motion::act_wrench_axis::<X, A>(&x, &pa),
         );
+    }
+    Ok(())
+}
+
+/// ABA's pass 2 without the bias wrenches (which M⁻¹ does not need): the articulated inertias
+/// at q, kept as U_i/D_i and 1/D_i in `data.u_over_d` and `data.inv_d`, with the joint frames
+/// f_{i−1,i}(q_i) in the frame representation's buffer. Inputs are checked by the caller.
+pub(crate) fn articulated_inertias(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+) -> Result<(), DynamicsError> {
+    if model.translation_placements {
+        articulated_inertias_with::<AxisTransform>(model, data, q)
+    } else {
+        articulated_inertias_with::<Se3>(model, data, q)
+    }
+}
+
+#[inline(always)]
+fn articulated_inertias_with<X: JointFrame>(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+) -> Result<(), DynamicsError> {
+    for (i, j) in model.joints.iter().enumerate() {
+        with_axis!(
+            j.motion,
+            frame_step::<X>(data, i, &j.parent_from_joint, q[i])
+        );
+    }
+    let mut from_child = ArticulatedInertia::ZERO;
+    for i in (0..model.nq()).rev() {
+        with_axis!(
+            model.joints[i].motion,
+            inertia_step::<X>(data, i, &mut from_child)
+        )?;
+    }
+    Ok(())
+}
+
+/// f_{i−1,i}(q_i) into the data's frame buffer.
+#[inline(always)]
+fn frame_step<X: JointFrame, A: Axis>(data: &mut Data, i: usize, placement: &Se3, q: f64) {
+    X::build_axis::<A>(placement, q).store(data, i);
+}
+
+/// [`articulated_step`] without p^A_i: I^A_i, U_i/D_i, 1/D_i and I^a_i in the parent's frame.
+#[inline(always)]
+fn inertia_step<X: JointFrame, A: Axis>(
+    data: &mut Data,
+    i: usize,
+    from_child: &mut ArticulatedInertia,
+) -> Result<(), DynamicsError> {
+    let mut ia = *from_child;
+    ia.add_rigid(&data.body_inertia[i]);
+    let u_col = ia.joint_column::<A>();
+    let d = A::project(&u_col);
+    let inv_d = 1.0 / d;
+    if !(d > 0.0) | !(inv_d > 0.0) {
+        return Err(DynamicsError::NotPositiveDefinite { pivot: i, value: d });
+    }
+    let u_over_d = u_col * inv_d;
+    data.u_over_d[i] = u_over_d;
+    data.inv_d[i] = inv_d;
+    if i > 0 {
+        let reduced = ia.sub_rank_one::<A>(&u_col, &u_over_d);
+        *from_child = reduced.reduced_in_parent_axis::<X, A>(&X::load(data, i));
     }
     Ok(())
 }

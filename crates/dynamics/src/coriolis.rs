@@ -29,7 +29,7 @@ pub(crate) struct CoriolisBlocks {
 
 impl CoriolisBlocks {
     #[inline(always)]
-    fn new(i: &OriginInertia, v: &Twist) -> Self {
+    pub(crate) fn new(i: &OriginInertia, v: &Twist) -> Self {
         let f = i.apply(v);
         let h = i.first_moment;
         let hw = h.cross(v.w);
@@ -52,7 +52,7 @@ impl CoriolisBlocks {
     }
 
     #[inline(always)]
-    fn add(&self, o: &Self) -> Self {
+    pub(crate) fn add(&self, o: &Self) -> Self {
         Self {
             a: self.a + o.a,
             b: self.b + o.b,
@@ -62,13 +62,13 @@ impl CoriolisBlocks {
 
     /// B s.
     #[inline(always)]
-    fn apply(&self, s: &Twist) -> Wrench {
+    pub(crate) fn apply(&self, s: &Twist) -> Wrench {
         Wrench::new(self.a.cross(s.w), self.b.cross(s.v) + self.d * s.w)
     }
 
     /// Bᵀ s.
     #[inline(always)]
-    fn transpose_apply(&self, s: &Twist) -> Wrench {
+    pub(crate) fn transpose_apply(&self, s: &Twist) -> Wrench {
         Wrench::new(
             -self.b.cross(s.w),
             self.d.transpose() * s.w - self.a.cross(s.v),

@@ -10,6 +10,17 @@ use modex_kinematics::Model;
 use modex_kinematics::fk::step;
 use modex_kinematics::jacobian::space_column;
 
+/// World frames g_i and world screws s_i (into `data.world_from_joint`, `data.screw_world`).
+pub(crate) fn world_frames(model: &Model, data: &mut Data, q: &[f64]) {
+    let t = model.translation_placements;
+    let mut g = model.world_from_base;
+    for (i, j) in model.joints.iter().enumerate() {
+        g = step(&g, &j.parent_from_joint, t, j.motion, q[i]);
+        data.world_from_joint[i] = g;
+        data.screw_world[i] = space_column(&g, j.motion);
+    }
+}
+
 /// World frames g_i, world screws s_i and world-frame body inertias (into `data.composite`).
 pub(crate) fn world_pass(model: &Model, data: &mut Data, q: &[f64]) {
     let t = model.translation_placements;

@@ -29,6 +29,18 @@ pub struct Data {
     pub coriolis: Vec<f64>,
     /// Written by `mass_matrix_cholesky`: the lower Cholesky factor of M, n×n row-major.
     pub mass_matrix_factor: Vec<f64>,
+    /// Written by `minverse` and `aba_derivatives`: M(q)⁻¹ = ∂q̈/∂τ, n×n row-major (both
+    /// triangles).
+    pub mass_matrix_inverse: Vec<f64>,
+    /// Written by `rnea_derivatives`, `gravity_derivative` (at q̇ = q̈ = 0) and `aba_derivatives`
+    /// (at q̈ = ABA(q, q̇, τ)): ∂τ/∂q, n×n row-major, entry (i, j) = ∂τ_i/∂q_j.
+    pub dtau_dq: Vec<f64>,
+    /// Written by `rnea_derivatives` and `aba_derivatives`: ∂τ/∂q̇ (= 2C(q, q̇)), n×n row-major.
+    pub dtau_dqd: Vec<f64>,
+    /// Written by `aba_derivatives`: ∂q̈/∂q, n×n row-major.
+    pub dqdd_dq: Vec<f64>,
+    /// Written by `aba_derivatives`: ∂q̈/∂q̇, n×n row-major.
+    pub dqdd_dqd: Vec<f64>,
     /// f_{i−1,i} in axis-specialised form (translation placements only).
     pub(crate) axis_transform: Vec<crate::motion::AxisTransform>,
     /// Rigid-body inertias in origin form, in each body's frame (copied from the model).
@@ -41,6 +53,16 @@ pub struct Data {
     pub(crate) u_over_d: Vec<Wrench>,
     /// u_i / D_i with u_i = τ_i − S_iᵀ p^A_i (scratch of `aba`).
     pub(crate) qdd_free: Vec<f64>,
+    /// 1/D_i (scratch of `aba`, read by `minverse`).
+    pub(crate) inv_d: Vec<f64>,
+    /// Per-joint world-frame terms of the derivatives (scratch of `rnea_derivatives`).
+    pub(crate) derivative_terms: Vec<crate::derivatives::JointTerms>,
+    /// U_i/D_i in world coordinates (scratch of `minverse`).
+    pub(crate) u_over_d_world: Vec<Wrench>,
+    /// Per-column wrenches and twists of the articulated solves (scratch of `minverse`).
+    pub(crate) column_wrench: Vec<Wrench>,
+    /// See `column_wrench`.
+    pub(crate) column_twist: Vec<Twist>,
     /// World-frame joint screws (scratch).
     pub(crate) screw_world: Vec<Twist>,
     /// World-frame twists, their screw derivatives and B(V) matrices (scratch of `coriolis_matrix`).
@@ -65,6 +87,11 @@ impl Data {
             mass_matrix: vec![0.0; n * n],
             coriolis: vec![0.0; n * n],
             mass_matrix_factor: vec![0.0; n * n],
+            mass_matrix_inverse: vec![0.0; n * n],
+            dtau_dq: vec![0.0; n * n],
+            dtau_dqd: vec![0.0; n * n],
+            dqdd_dq: vec![0.0; n * n],
+            dqdd_dqd: vec![0.0; n * n],
             axis_transform: model
                 .joints
                 .iter()
@@ -79,9 +106,69 @@ impl Data {
             bias: vec![Wrench::ZERO; n],
             u_over_d: vec![Wrench::ZERO; n],
             qdd_free: vec![0.0; n],
+            inv_d: vec![0.0; n],
+            derivative_terms: vec![crate::derivatives::JointTerms::default(); n],
+            u_over_d_world: vec![Wrench::ZERO; n],
+            column_wrench: vec![Wrench::ZERO; n],
+            column_twist: vec![Twist::ZERO; n],
             screw_world: vec![Twist::ZERO; n],
             world_scratch: vec![(Twist::ZERO, Twist::ZERO); n],
             coriolis_blocks: vec![crate::coriolis::CoriolisBlocks::default(); n],
+        }
+    }
+
+    /// Every buffer's length against `model` (n entries, or n² for the matrices): a `Data`
+    /// made for another model is a `DimensionMismatch` error, not an index panic.
+    pub(crate) fn check_sizes(&self, model: &Model) -> Result<(), crate::DynamicsError> {
+        let n = model.nq();
+        let vectors = [
+            ("data.parent_from_joint", self.parent_from_joint.len()),
+            ("data.world_from_joint", self.world_from_joint.len()),
+            ("data.velocity", self.velocity.len()),
+            ("data.acceleration", self.acceleration.len()),
+            ("data.wrench", self.wrench.len()),
+            ("data.tau", self.tau.len()),
+            ("data.qdd", self.qdd.len()),
+            ("data.axis_transform", self.axis_transform.len()),
+            ("data.body_inertia", self.body_inertia.len()),
+            ("data.composite", self.composite.len()),
+            ("data.bias", self.bias.len()),
+            ("data.u_over_d", self.u_over_d.len()),
+            ("data.qdd_free", self.qdd_free.len()),
+            ("data.inv_d", self.inv_d.len()),
+            ("data.screw_world", self.screw_world.len()),
+            ("data.world_scratch", self.world_scratch.len()),
+            ("data.coriolis_blocks", self.coriolis_blocks.len()),
+            ("data.derivative_terms", self.derivative_terms.len()),
+            ("data.u_over_d_world", self.u_over_d_world.len()),
+            ("data.column_wrench", self.column_wrench.len()),
+            ("data.column_twist", self.column_twist.len()),
+        ];
+        let matrices = [
+            ("data.mass_matrix", self.mass_matrix.len()),
+            ("data.coriolis", self.coriolis.len()),
+            ("data.mass_matrix_factor", self.mass_matrix_factor.len()),
+            ("data.mass_matrix_inverse", self.mass_matrix_inverse.len()),
+            ("data.dtau_dq", self.dtau_dq.len()),
+            ("data.dtau_dqd", self.dtau_dqd.len()),
+            ("data.dqdd_dq", self.dqdd_dq.len()),
+            ("data.dqdd_dqd", self.dqdd_dqd.len()),
+        ];
+        let wrong = vectors
+            .into_iter()
+            .map(|(what, got)| (what, n, got))
+            .chain(matrices.into_iter().map(|(what, got)| (what, n * n, got)))
+            .find(|&(_, expected, got)| got != expected);
+        match wrong {
+            None => Ok(()),
+            Some((what, expected, got)) => {
+                Err(modex_kinematics::KinematicsError::DimensionMismatch {
+                    what,
+                    expected,
+                    got,
+                }
+                .into())
+            }
         }
     }
 }

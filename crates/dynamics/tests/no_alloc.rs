@@ -1,9 +1,10 @@
-//! RNEA, CRBA, ABA, h, φ, C and the energies allocate nothing once `Data` exists
-//! (a counting global allocator, in its own test binary).
+//! RNEA, CRBA, ABA, h, φ, C, the energies, M⁻¹ and the derivatives allocate nothing once
+//! `Data` exists (a counting global allocator, in its own test binary).
 
 use modex_dynamics::{
-    Data, aba, coriolis_matrix, crba, generalized_gravity, kinetic_energy, mass_matrix_cholesky,
-    nonlinear_effects, potential_energy, rnea, solve_mass_matrix,
+    Data, aba, aba_derivatives, coriolis_matrix, crba, generalized_gravity, gravity_derivative,
+    kinetic_energy, mass_matrix_cholesky, minverse, nonlinear_effects, potential_energy, rnea,
+    rnea_derivatives, solve_mass_matrix,
 };
 use modex_kinematics::Model;
 use modex_kinematics::module::defaults;
@@ -34,6 +35,10 @@ fn dynamics_hot_paths_do_not_allocate() {
                 coriolis_matrix(&model, &mut data, &q, &v).unwrap();
                 std::hint::black_box(kinetic_energy(&model, &mut data, &q, &v).unwrap());
                 std::hint::black_box(potential_energy(&model, &mut data, &q).unwrap());
+                rnea_derivatives(&model, &mut data, &q, &v, &v).unwrap();
+                gravity_derivative(&model, &mut data, &q).unwrap();
+                aba_derivatives(&model, &mut data, &q, &v, &v).unwrap();
+                minverse(&model, &mut data, &q).unwrap();
             }
         });
         assert_eq!(allocations, 0, "{}: {allocations} allocations", model.name);
