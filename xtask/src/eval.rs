@@ -1,5 +1,5 @@
-//! `cargo xtask eval`: FK, Jacobians and dynamics terms for given states, as JSON.
-//! Missing `qd`, `qdd` and `tau` are taken as zero.
+//! `cargo xtask eval`: FK, Jacobians, dynamics terms and their derivatives for given states, as
+//! JSON. Missing `qd`, `qdd` and `tau` are taken as zero.
 
 use modex_kinematics::jacobian::to_rows;
 use modex_kinematics::{Model, forward_kinematics, jacobian_space};
@@ -76,6 +76,13 @@ pub fn eval(model: &Model, states: &[State]) -> Result<Value, String> {
             .map_err(err)?
             .to_vec();
         let c = square(modex_dynamics::coriolis_matrix(model, d, &s.q, qd).map_err(err)?);
+        let (rnea_dq, rnea_dqd) = modex_dynamics::rnea_derivatives(model, d, &s.q, qd, qdd)
+            .map_err(err)
+            .map(|(dq, dqd)| (square(dq), square(dqd)))?;
+        let gravity_dq = square(modex_dynamics::gravity_derivative(model, d, &s.q).map_err(err)?);
+        let (aba_dq, aba_dqd, minverse) = modex_dynamics::aba_derivatives(model, d, &s.q, qd, tau)
+            .map_err(err)
+            .map(|(dq, dqd, minv)| (square(dq), square(dqd), square(minv)))?;
         out.push(json!({
             "tool_pose": tool.to_homogeneous(),
             "link_poses": links,
@@ -86,6 +93,12 @@ pub fn eval(model: &Model, states: &[State]) -> Result<Value, String> {
             "nonlinear_effects": h,
             "gravity": g,
             "coriolis_matrix": c,
+            "rnea_dq": rnea_dq,
+            "rnea_dqd": rnea_dqd,
+            "gravity_dq": gravity_dq,
+            "aba_dq": aba_dq,
+            "aba_dqd": aba_dqd,
+            "minverse": minverse,
         }));
     }
     Ok(Value::Array(out))

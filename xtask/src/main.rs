@@ -62,7 +62,7 @@ enum Command {
         #[arg(long)]
         force: bool,
     },
-    /// Evaluate FK and Jacobians for the states of a JSON file; prints JSON.
+    /// Evaluate FK, Jacobians, dynamics terms and their derivatives for the states of a JSON file; prints JSON.
     Eval {
         /// Robot file, embedded fixture name or hyper-N.
         #[arg(long, default_value = "dissertation-7dof")]

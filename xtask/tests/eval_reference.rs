@@ -1,6 +1,6 @@
 //! `cargo xtask eval` on the Pinocchio reference states gives Pinocchio's FK, link poses and
-//! spatial Jacobian at 1e-12, and its dynamics terms at 1e-9 (relative) — through the command
-//! line, as a user would call it.
+//! spatial Jacobian at 1e-12, and its dynamics terms and their derivatives at 1e-9 (relative) —
+//! through the command line, as a user would call it.
 
 use serde_json::Value;
 use std::path::PathBuf;
@@ -92,15 +92,50 @@ fn eval_matches_pinocchio_for_every_fixture_robot() {
                 "gravity",
                 "coriolis_matrix",
             ] {
-                let (a, b) = (flat(&o[key]), flat(&s[key]));
-                let scale = b.iter().fold(1e-3_f64, |m, x| m.max(x.abs()));
-                for (i, (x, y)) in a.iter().zip(&b).enumerate() {
-                    assert!(
-                        (x - y).abs() <= 1e-9 * scale,
-                        "{robot} state {k} {key}[{i}]: {x} vs {y}"
-                    );
-                }
+                close(robot, k, key, &o[key], &s[key]);
             }
         }
+        // The derivatives (Pinocchio's computeRNEADerivatives, computeABADerivatives,
+        // computeMinverse; the fixture robots' cond(M) ≤ 1e5 keeps forward dynamics within
+        // 1e-9, measured 3e-13).
+        let derivatives = reference(&format!("derivatives-{robot}.json"));
+        let states: Vec<Value> = derivatives["states"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|s| serde_json::json!({"q": s["q"], "qd": s["qd"], "qdd": s["qdd"], "tau": s["tau"]}))
+            .collect();
+        let ours = eval(robot, &Value::Array(states));
+        for (k, (s, o)) in derivatives["states"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .zip(ours.as_array().unwrap())
+            .enumerate()
+        {
+            for key in [
+                "rnea_dq",
+                "rnea_dqd",
+                "gravity_dq",
+                "aba_dq",
+                "aba_dqd",
+                "minverse",
+            ] {
+                close(robot, k, key, &o[key], &s[key]);
+            }
+        }
+    }
+}
+
+/// Every entry within 1e-9 of the largest |entry| of Pinocchio's value (at least 1e-3).
+fn close(robot: &str, k: usize, key: &str, ours: &Value, pinocchio: &Value) {
+    let (a, b) = (flat(ours), flat(pinocchio));
+    assert_eq!(a.len(), b.len(), "{robot} state {k} {key}");
+    let scale = b.iter().fold(1e-3_f64, |m, x| m.max(x.abs()));
+    for (i, (x, y)) in a.iter().zip(&b).enumerate() {
+        assert!(
+            (x - y).abs() <= 1e-9 * scale,
+            "{robot} state {k} {key}[{i}]: {x} vs {y}"
+        );
     }
 }
