@@ -26,8 +26,18 @@ fn eval_prints_poses_and_jacobians() {
     assert_eq!(first["jacobian_space"].as_array().map(Vec::len), Some(6));
     assert_eq!(first["jacobian_space"][0].as_array().map(Vec::len), Some(7));
     assert_eq!(v.as_array().map(Vec::len), Some(2));
-    for key in ["mass_matrix", "coriolis_matrix"] {
+    for key in [
+        "mass_matrix",
+        "coriolis_matrix",
+        "rnea_dq",
+        "rnea_dqd",
+        "gravity_dq",
+        "aba_dq",
+        "aba_dqd",
+        "minverse",
+    ] {
         assert_eq!(first[key].as_array().map(Vec::len), Some(7), "{key}");
+        assert_eq!(first[key][6].as_array().map(Vec::len), Some(7), "{key}");
     }
     for key in ["rnea", "aba", "nonlinear_effects", "gravity"] {
         assert_eq!(v[1][key].as_array().map(Vec::len), Some(7), "{key}");
