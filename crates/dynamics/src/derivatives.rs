@@ -41,11 +41,6 @@ use glam::DVec3;
 use modex_kinematics::Model;
 use modex_lie::{Twist, Wrench};
 
-/// Up to this many joints [`aba_derivatives`] multiplies −M⁻¹ into ∂τ/∂q and ∂τ/∂q̇ (2n flops
-/// per entry); beyond it, it solves M X = −∂τ/∂x by the articulated passes (48 flops per
-/// entry, independent of n).
-pub const ABA_DERIVATIVES_PRODUCT_MAX_DOF: usize = 24;
-
 /// What [`aba_derivatives`] returns: (∂q̈/∂q, ∂q̈/∂q̇, M⁻¹), each n×n row-major.
 pub type AbaDerivatives<'d> = (&'d [f64], &'d [f64], &'d [f64]);
 
@@ -146,38 +141,25 @@ pub fn aba_derivatives<'d>(
     data.qdd = qdd;
     fill_rnea_derivatives(model, data);
     inverse_from_articulated(model, data);
-    let n = model.nq();
-    if n <= ABA_DERIVATIVES_PRODUCT_MAX_DOF {
-        negated_product(
-            n,
-            &data.mass_matrix_inverse,
-            &data.dtau_dq,
-            &mut data.dqdd_dq,
+    // −M⁻¹ B by the articulated passes (48 flops per entry) rather than a product with the
+    // formed M⁻¹ (2n per entry): measured faster from the 7-DOF robot up (4.9 µs against
+    // 5.1–6.7 µs for the whole call there, 3.1 ms against 22 ms on hyper-100).
+    let factor = ArticulatedFactor {
+        screws: &data.screw_world,
+        u_over_d: &data.u_over_d_world,
+        inv_d: &data.inv_d,
+    };
+    for (b, x) in [
+        (&data.dtau_dq, &mut data.dqdd_dq),
+        (&data.dtau_dqd, &mut data.dqdd_dqd),
+    ] {
+        solve_negated(
+            &factor,
+            b,
+            x,
+            &mut data.column_wrench,
+            &mut data.column_twist,
         );
-        negated_product(
-            n,
-            &data.mass_matrix_inverse,
-            &data.dtau_dqd,
-            &mut data.dqdd_dqd,
-        );
-    } else {
-        let factor = ArticulatedFactor {
-            screws: &data.screw_world,
-            u_over_d: &data.u_over_d_world,
-            inv_d: &data.inv_d,
-        };
-        for (b, x) in [
-            (&data.dtau_dq, &mut data.dqdd_dq),
-            (&data.dtau_dqd, &mut data.dqdd_dqd),
-        ] {
-            solve_negated(
-                &factor,
-                b,
-                x,
-                &mut data.column_wrench,
-                &mut data.column_twist,
-            );
-        }
     }
     Ok((&data.dqdd_dq, &data.dqdd_dqd, &data.mass_matrix_inverse))
 }
@@ -253,26 +235,25 @@ fn fill_rnea_derivatives(model: &Model, data: &mut Data) {
     }
 }
 
-/// X = −A B for n×n row-major A, B: row i of X accumulates rows of B, so the inner loop runs
-/// over contiguous memory.
-fn negated_product(n: usize, a: &[f64], b: &[f64], x: &mut [f64]) {
-    for (a_row, x_row) in a.chunks_exact(n.max(1)).zip(x.chunks_exact_mut(n.max(1))) {
-        x_row.fill(0.0);
-        for (&a_ik, b_row) in a_row.iter().zip(b.chunks_exact(n.max(1))) {
-            for (x, &b) in x_row.iter_mut().zip(b_row) {
-                *x -= a_ik * b;
-            }
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use modex_kinematics::module::defaults;
 
-    /// The two ways of forming −M⁻¹ ∂τ/∂x agree, on a chain short enough for the product
-    /// (10 joints) and one long enough for the solve (31).
+    /// X = −A B for n×n row-major A, B: row i of X accumulates rows of B, so the inner loop runs
+    /// over contiguous memory.
+    fn negated_product(n: usize, a: &[f64], b: &[f64], x: &mut [f64]) {
+        for (a_row, x_row) in a.chunks_exact(n.max(1)).zip(x.chunks_exact_mut(n.max(1))) {
+            x_row.fill(0.0);
+            for (&a_ik, b_row) in a_row.iter().zip(b.chunks_exact(n.max(1))) {
+                for (x, &b) in x_row.iter_mut().zip(b_row) {
+                    *x -= a_ik * b;
+                }
+            }
+        }
+    }
+
+    /// The articulated solve of −M⁻¹ ∂τ/∂x agrees with the product by the formed M⁻¹.
     #[test]
     fn product_and_articulated_solve_agree() {
         for modules in [3, 10] {
