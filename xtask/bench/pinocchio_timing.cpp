@@ -14,12 +14,14 @@
 // against the headers of the pip wheels (pin, cmeel-boost, cmeel-eigen), header-only for the
 // algorithms, linking libpinocchio_parsers only for the URDF parser.
 
+#include <pinocchio/algorithm/aba-derivatives.hpp>
 #include <pinocchio/algorithm/aba.hpp>
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/frames.hpp>
 #include <pinocchio/algorithm/jacobian.hpp>
 #include <pinocchio/algorithm/joint-configuration.hpp>
 #include <pinocchio/algorithm/kinematics.hpp>
+#include <pinocchio/algorithm/rnea-derivatives.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
 #include <pinocchio/multibody.hpp>
 #include <pinocchio/parsers/urdf.hpp>
@@ -234,6 +236,7 @@ int main(int argc, char **argv) {
     const States s = states_file.empty() ? draw_states(model, 64) : read_states(model, states_file);
     const int S = s.count;
     pinocchio::Data::Matrix6x J = pinocchio::Data::Matrix6x::Zero(6, model.nv);
+    Eigen::MatrixXd gravity_dq = Eigen::MatrixXd::Zero(model.nv, model.nv);
 
     std::ostringstream out;
     out.precision(17);
@@ -279,6 +282,22 @@ int main(int argc, char **argv) {
            [&](int k) { escape(pinocchio::computeGeneralizedGravity(model, data, s.q[k])); });
     record("coriolis_matrix",
            [&](int k) { escape(pinocchio::computeCoriolisMatrix(model, data, s.q[k], s.v[k])); });
+    record("rnea_derivatives", [&](int k) {
+      pinocchio::computeRNEADerivatives(model, data, s.q[k], s.v[k], s.a[k]);
+      escape(data.dtau_dq);
+      escape(data.dtau_dv);
+    });
+    record("aba_derivatives", [&](int k) {
+      pinocchio::computeABADerivatives(model, data, s.q[k], s.v[k], s.tau[k]);
+      escape(data.ddq_dq);
+      escape(data.ddq_dv);
+      escape(data.Minv);
+    });
+    record("minverse", [&](int k) { escape(pinocchio::computeMinverse(model, data, s.q[k])); });
+    record("gravity_derivative", [&](int k) {
+      pinocchio::computeGeneralizedGravityDerivatives(model, data, s.q[k], gravity_dq);
+      escape(gravity_dq);
+    });
     out << "},";
 
     // Values at state 0, for the xtask to check that both libraries compute the same thing.
@@ -298,6 +317,15 @@ int main(int argc, char **argv) {
         << json_vec(pinocchio::computeGeneralizedGravity(model, data, s.q[0]));
     const Eigen::MatrixXd C = pinocchio::computeCoriolisMatrix(model, data, s.q[0], s.v[0]);
     out << ",\"coriolis_first_row\":" << json_vec(C.row(0).transpose());
+    pinocchio::computeRNEADerivatives(model, data, s.q[0], s.v[0], s.a[0]);
+    out << ",\"rnea_dq_first_row\":" << json_vec(data.dtau_dq.row(0).transpose());
+    pinocchio::computeABADerivatives(model, data, s.q[0], s.v[0], s.tau[0]);
+    out << ",\"aba_dq_first_row\":" << json_vec(data.ddq_dq.row(0).transpose());
+    // computeMinverse fills the upper triangle, which holds all of the first row.
+    out << ",\"minverse_first_row\":"
+        << json_vec(pinocchio::computeMinverse(model, data, s.q[0]).row(0).transpose());
+    pinocchio::computeGeneralizedGravityDerivatives(model, data, s.q[0], gravity_dq);
+    out << ",\"gravity_dq_first_row\":" << json_vec(gravity_dq.row(0).transpose());
     out << "}}";
     std::cout << out.str() << std::endl;
   } catch (const std::exception &e) {

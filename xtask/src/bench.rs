@@ -39,7 +39,7 @@ pub const ROBOTS: [&str; 5] = [
 pub const STATES: usize = 64;
 
 /// The comparison's rows: (name, what modex runs, what Pinocchio runs).
-pub const ALGORITHMS: [(&str, &str, &str); 11] = [
+pub const ALGORITHMS: [(&str, &str, &str); 15] = [
     (
         "fk_tool_pose",
         "tool_pose",
@@ -66,6 +66,22 @@ pub const ALGORITHMS: [(&str, &str, &str); 11] = [
         "coriolis_matrix",
         "coriolis_matrix",
         "computeCoriolisMatrix",
+    ),
+    (
+        "rnea_derivatives",
+        "rnea_derivatives",
+        "computeRNEADerivatives",
+    ),
+    (
+        "aba_derivatives",
+        "aba_derivatives",
+        "computeABADerivatives",
+    ),
+    ("minverse", "minverse", "computeMinverse"),
+    (
+        "gravity_derivative",
+        "gravity_derivative",
+        "computeGeneralizedGravityDerivatives",
     ),
 ];
 
@@ -426,6 +442,7 @@ pub fn time_modex(
     dy::crba(model, &mut dd, q).map_err(|x| e(&x))?;
     dy::aba(model, &mut dd, q, v, tau).map_err(|x| e(&x))?;
     dy::coriolis_matrix(model, &mut dd, q, v).map_err(|x| e(&x))?;
+    dy::aba_derivatives(model, &mut dd, q, v, tau).map_err(|x| e(&x))?;
 
     fn st(n: usize, x: &[f64], k: usize) -> &[f64] {
         black_box(&x[k * n..(k + 1) * n])
@@ -536,6 +553,60 @@ pub fn time_modex(
             timing,
         ),
     ));
+    t.push((
+        "rnea_derivatives",
+        time_per_call(
+            |k| {
+                let r = dy::rnea_derivatives(
+                    model,
+                    &mut dd,
+                    st(n, &s.q, k),
+                    st(n, &s.v, k),
+                    st(n, &s.a, k),
+                );
+                let _ = black_box(r);
+            },
+            STATES,
+            timing,
+        ),
+    ));
+    t.push((
+        "aba_derivatives",
+        time_per_call(
+            |k| {
+                let r = dy::aba_derivatives(
+                    model,
+                    &mut dd,
+                    st(n, &s.q, k),
+                    st(n, &s.v, k),
+                    st(n, &s.tau, k),
+                );
+                let _ = black_box(r);
+            },
+            STATES,
+            timing,
+        ),
+    ));
+    t.push((
+        "minverse",
+        time_per_call(
+            |k| {
+                let _ = black_box(dy::minverse(model, &mut dd, st(n, &s.q, k)));
+            },
+            STATES,
+            timing,
+        ),
+    ));
+    t.push((
+        "gravity_derivative",
+        time_per_call(
+            |k| {
+                let _ = black_box(dy::gravity_derivative(model, &mut dd, st(n, &s.q, k)));
+            },
+            STATES,
+            timing,
+        ),
+    ));
     Ok(t)
 }
 
@@ -589,6 +660,28 @@ fn modex_check_values(model: &Model, s: &States) -> Result<Vec<(&'static str, Ve
         (
             "coriolis_first_row",
             dy::coriolis_matrix(model, &mut dd, q, v).map_err(|x| e(&x))?[..n].to_vec(),
+        ),
+        (
+            "rnea_dq_first_row",
+            dy::rnea_derivatives(model, &mut dd, q, v, a)
+                .map_err(|x| e(&x))?
+                .0[..n]
+                .to_vec(),
+        ),
+        (
+            "aba_dq_first_row",
+            dy::aba_derivatives(model, &mut dd, q, v, tau)
+                .map_err(|x| e(&x))?
+                .0[..n]
+                .to_vec(),
+        ),
+        (
+            "minverse_first_row",
+            dy::minverse(model, &mut dd, q).map_err(|x| e(&x))?[..n].to_vec(),
+        ),
+        (
+            "gravity_dq_first_row",
+            dy::gravity_derivative(model, &mut dd, q).map_err(|x| e(&x))?[..n].to_vec(),
         ),
     ])
 }
@@ -1019,8 +1112,8 @@ fn comparison_tables(
         let _ = writeln!(
             md,
             "\nSame robots, same states: at state 0 the two libraries' tool position, Jacobian \
-             column, τ, M row, q̈, g and C row differ by at most {:.1e} (relative; worst: {} on \
-             {}).",
+             column, τ, M row, q̈, g, C row and first rows of ∂τ/∂q, ∂q̈/∂q, M⁻¹ and ∂g/∂q \
+             differ by at most {:.1e} (relative; worst: {} on {}).",
             worst.2, worst.1, worst.0
         );
     }
