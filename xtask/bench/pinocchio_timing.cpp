@@ -26,11 +26,14 @@
 #include <pinocchio/multibody.hpp>
 #include <pinocchio/parsers/urdf.hpp>
 
+#include <malloc.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <iostream>
 #include <limits>
@@ -39,6 +42,45 @@
 #include <string>
 #include <utility>
 #include <vector>
+
+// Every heap block 64-byte aligned. The wheels' layout needs EIGEN_MAX_ALIGN_BYTES=16 (see
+// xtask/src/bench.rs, `cxx_flags`), yet with -march=native Eigen's matrix product packs its
+// blocks with aligned 32-byte stores into buffers it allocated with that 16-byte promise: the
+// n × n products of computeABADerivatives (−M⁻¹ ∂τ/∂q) crash on hyper-100 whenever malloc hands
+// out a block that is 16- but not 32-byte aligned. Replacing malloc in this program (the
+// dynamic linker binds the parser library's and Eigen's calls to it too) keeps the layout and
+// makes the promise true; glibc's free accepts memalign's blocks.
+extern "C" {
+void *__libc_memalign(size_t alignment, size_t size);
+void __libc_free(void *p);
+void *malloc(size_t size) noexcept { return __libc_memalign(64, size); }
+void free(void *p) noexcept { __libc_free(p); }
+void *calloc(size_t count, size_t size) noexcept {
+  if (size != 0 && count > static_cast<size_t>(-1) / size) {
+    return nullptr;
+  }
+  void *p = malloc(count * size);
+  if (p != nullptr) {
+    std::memset(p, 0, count * size);
+  }
+  return p;
+}
+void *realloc(void *p, size_t size) noexcept {
+  if (p == nullptr) {
+    return malloc(size);
+  }
+  if (size == 0) {
+    free(p);
+    return nullptr;
+  }
+  void *q = malloc(size);
+  if (q != nullptr) {
+    std::memcpy(q, p, std::min(size, malloc_usable_size(p)));
+    free(p);
+  }
+  return q;
+}
+}
 
 namespace {
 
