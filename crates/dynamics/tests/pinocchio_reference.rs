@@ -7,8 +7,10 @@
 //!
 //! Every `derivatives-<robot>.json` (from `generate_derivatives.py`) holds Pinocchio's
 //! `computeRNEADerivatives`, `computeABADerivatives`, `computeMinverse` and
-//! `computeGeneralizedGravityDerivatives` for seeded states; ours must agree to
-//! [`REL_DERIVATIVES`] in the same sense.
+//! `computeGeneralizedGravityDerivatives` for seeded states of the fixture robots, hyper-10,
+//! hyper-33 and three random robots (their robot files stored in the JSON); ours must agree in
+//! the same sense to [`REL_INVERSE_DERIVATIVES`] (∂τ/∂q, ∂τ/∂q̇, ∂g/∂q) and to
+//! [`FORWARD_DERIVATIVES_PER_COND`]·ε·cond(M) (∂q̈/∂q, ∂q̈/∂q̇, M⁻¹).
 
 use modex_dynamics::{
     Data, aba, aba_derivatives, coriolis_matrix, crba, generalized_gravity, gravity_derivative,
@@ -63,13 +65,16 @@ const REL_INVERSE_DERIVATIVES: f64 = 5e-13;
 /// (∂q̈/∂q, jpl-serpentine: 2.9e-13 relative; hyper-33 0.03, the 7-DOF 0.01).
 const FORWARD_DERIVATIVES_PER_COND: f64 = 21.0;
 /// The robots that must have a derivatives file, with the least number of states each.
-const REQUIRED_DERIVATIVES: [(&str, usize); 6] = [
+const REQUIRED_DERIVATIVES: [(&str, usize); 9] = [
     ("dissertation-7dof", 10),
     ("single-link-3dof", 10),
     ("jpl-serpentine", 10),
     ("rigid-1dof", 10),
     ("hyper-10", 5),
     ("hyper-33", 2),
+    ("random-1", 5),
+    ("random-2", 5),
+    ("random-3", 5),
 ];
 /// The compared derivatives, in report order.
 const DERIVATIVES: [&str; 6] = [
@@ -87,6 +92,10 @@ struct DerivativeReference {
     robot: String,
     generator: Generator,
     gravity: [f64; 3],
+    /// The robot file of a random robot (`random-<k>`), drawn by the script from the ranges of
+    /// the property strategies; absent for fixture robots and hyper chains.
+    #[serde(default)]
+    robot_file: Option<String>,
     states: Vec<DerivativeState>,
 }
 
@@ -384,7 +393,15 @@ fn dynamics_match_pinocchio() {
 }
 
 fn check_derivatives(robot: &str, path: &Path, reference: &DerivativeReference) -> Comparison {
-    let model = model(robot);
+    let model = match &reference.robot_file {
+        Some(text) => {
+            let loaded = modex_kinematics::parse_robot_str(text, robot)
+                .unwrap_or_else(|e| panic!("{}: robot_file: {e}", path.display()));
+            Model::from_description(&loaded.description)
+                .unwrap_or_else(|e| panic!("{}: robot_file: {e}", path.display()))
+        }
+        None => model(robot),
+    };
     let n = model.nq();
     let file = path.display().to_string();
     assert_eq!(
