@@ -9,11 +9,11 @@
 //! S, Sᵀ and V × S are written out.
 
 use crate::articulated::ArticulatedInertia;
-use crate::data::Data;
+use crate::data::{Data, check_lengths};
 use crate::error::DynamicsError;
-use crate::motion::{self, Axis, AxisTransform, JointFrame, Prismatic, Revolute};
+use crate::motion::{self, Axis, AxisTransform, JointFrame, with_axis};
 use crate::rnea::{base_acceleration, check};
-use modex_kinematics::{JointMotion, Model};
+use modex_kinematics::Model;
 use modex_lie::{Se3, Twist, Wrench};
 
 /// Forward dynamics q̈ for (q, q̇, τ). Writes `data.qdd` (and `data.velocity`,
@@ -29,64 +29,51 @@ pub fn aba<'d>(
     check(model, "q", q)?;
     check(model, "qd", qd)?;
     check(model, "tau", tau)?;
-    check_lengths(model, data, [q, qd, tau])?;
-    if model.translation_placements {
-        aba_with::<AxisTransform>(model, data, q, qd, tau)?;
-    } else {
-        aba_with::<Se3>(model, data, q, qd, tau)?;
-    }
+    aba_passes(model, data, q, qd, tau)?;
     Ok(&data.qdd)
 }
 
-/// Every length the passes index with, checked once: a `Data` made for another model is an
-/// error rather than an index panic, and on the way past this check LLVM knows the lengths and
-/// drops the per-joint bounds checks (5% of the instructions).
-#[inline(always)]
-fn check_lengths(model: &Model, data: &Data, inputs: [&[f64]; 3]) -> Result<(), DynamicsError> {
-    let n = model.joints.len();
-    let lengths = [
-        ("q", inputs[0].len()),
-        ("qd", inputs[1].len()),
-        ("tau", inputs[2].len()),
-        ("data.velocity", data.velocity.len()),
-        ("data.acceleration", data.acceleration.len()),
-        ("data.bias", data.bias.len()),
-        ("data.u_over_d", data.u_over_d.len()),
-        ("data.qdd_free", data.qdd_free.len()),
-        ("data.inv_d", data.inv_d.len()),
-        ("data.qdd", data.qdd.len()),
-        ("data.parent_from_joint", data.parent_from_joint.len()),
-        ("data.axis_transform", data.axis_transform.len()),
-        ("data.body_inertia", data.body_inertia.len()),
-    ];
-    if lengths.iter().all(|&(_, got)| got == n) {
-        return Ok(());
+modex_kinematics::widest_fn! {
+/// ABA's three passes with the frame representation the model allows, compiled for the widest
+/// vector unit of the CPU (the same bits as the baseline build). The lengths are checked in
+/// here, where LLVM can use them to drop the bounds checks.
+fn aba_passes / aba_passes_baseline(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    qd: &[f64],
+    tau: &[f64],
+) -> Result<(), DynamicsError> {
+    check_aba_lengths(model, data, [q, qd, tau])?;
+    if model.translation_placements {
+        aba_with::<AxisTransform>(model, data, q, qd, tau)
+    } else {
+        aba_with::<Se3>(model, data, q, qd, tau)
     }
-    // Not reached when `all` held; the fallback only keeps this free of `unwrap`.
-    let (what, got) = lengths
-        .into_iter()
-        .find(|&(_, got)| got != n)
-        .unwrap_or(("?", n));
-    Err(modex_kinematics::KinematicsError::DimensionMismatch {
-        what,
-        expected: n,
-        got,
-    }
-    .into())
+}
 }
 
-/// `$step::<X, A>(args…)` with `A` the joint kind of `$motion` as a type (`motion::Axis`).
-macro_rules! with_axis {
-    ($motion:expr, $step:ident::<$x:ty>($($arg:expr),* $(,)?)) => {
-        match $motion {
-            JointMotion::RevoluteX => $step::<$x, Revolute<0>>($($arg),*),
-            JointMotion::RevoluteY => $step::<$x, Revolute<1>>($($arg),*),
-            JointMotion::RevoluteZ => $step::<$x, Revolute<2>>($($arg),*),
-            JointMotion::PrismaticX => $step::<$x, Prismatic<0>>($($arg),*),
-            JointMotion::PrismaticY => $step::<$x, Prismatic<1>>($($arg),*),
-            JointMotion::PrismaticZ => $step::<$x, Prismatic<2>>($($arg),*),
-        }
-    };
+/// Every length ABA's passes index with (see [`check_lengths`]).
+#[inline(always)]
+fn check_aba_lengths(model: &Model, data: &Data, inputs: [&[f64]; 3]) -> Result<(), DynamicsError> {
+    check_lengths(
+        model.joints.len(),
+        [
+            ("q", inputs[0].len()),
+            ("qd", inputs[1].len()),
+            ("tau", inputs[2].len()),
+            ("data.velocity", data.velocity.len()),
+            ("data.acceleration", data.acceleration.len()),
+            ("data.bias", data.bias.len()),
+            ("data.u_over_d", data.u_over_d.len()),
+            ("data.qdd_free", data.qdd_free.len()),
+            ("data.inv_d", data.inv_d.len()),
+            ("data.qdd", data.qdd.len()),
+            ("data.parent_from_joint", data.parent_from_joint.len()),
+            ("data.axis_transform", data.axis_transform.len()),
+            ("data.body_inertia", data.body_inertia.len()),
+        ],
+    )
 }
 
 #[inline(always)]
@@ -314,6 +301,28 @@ mod tests {
                 let (a, b) = (frames[i], data.parent_from_joint[i]);
                 assert!(a.rotation.abs_diff_eq(b.rotation, 1e-15), "{i}");
                 assert!(a.translation.abs_diff_eq(b.translation, 1e-15), "{i}");
+            }
+        }
+    }
+
+    /// The build for this CPU's widest vector unit gives the baseline build's bits.
+    #[test]
+    fn wide_build_matches_the_baseline_bit_for_bit() {
+        for desc in [defaults::dissertation_7dof(), defaults::hyper_chain(10)] {
+            let model = Model::from_description(&desc).unwrap();
+            let mut data = Data::new(&model);
+            let n = model.nq();
+            for k in 0..16 {
+                let x = |c: f64| -> Vec<f64> {
+                    (0..n).map(|i| (c * (i + 7 * k) as f64).sin()).collect()
+                };
+                let (q, qd, tau) = (x(1.3), x(0.7), x(2.9));
+                aba_passes(&model, &mut data, &q, &qd, &tau).unwrap();
+                let wide = data.qdd.clone();
+                aba_passes_baseline(&model, &mut data, &q, &qd, &tau).unwrap();
+                for i in 0..n {
+                    assert_eq!(wide[i].to_bits(), data.qdd[i].to_bits(), "{k} {i}");
+                }
             }
         }
     }

@@ -493,7 +493,7 @@ mod tests {
         let placement = Se3::from_translation(DVec3::new(0.04, -0.07, 0.3));
         for q in [0.0, 0.4, -2.9] {
             let axis = <AxisTransform as JointFrame>::build_axis::<A>(&placement, q);
-            let x = axis.se3();
+            let x = axis.to_se3();
             assert_eq!(axis.se3_axis::<A>(), x, "{name}");
             let general = <Se3 as JointFrame>::build_axis::<A>(&placement, q);
             assert!(general.rotation.abs_diff_eq(x.rotation, 1e-15), "{name}");

@@ -1,6 +1,7 @@
 //! Work buffers of the dynamics algorithms (one per thread).
 
 pub use crate::articulated::ArticulatedInertia;
+use crate::error::DynamicsError;
 use modex_kinematics::Model;
 use modex_lie::inertia::OriginInertia;
 use modex_lie::{Se3, Twist, Wrench};
@@ -170,5 +171,25 @@ impl Data {
                 .into())
             }
         }
+    }
+}
+
+/// Errors unless every listed length is the model's n. A `Data` made for another model (or a
+/// buffer resized by hand) is then a `DimensionMismatch` naming the buffer rather than an index
+/// panic, and past this check LLVM knows the lengths and drops the per-joint bounds checks
+/// (5 % of ABA's instructions).
+#[inline(always)]
+pub(crate) fn check_lengths<const K: usize>(
+    n: usize,
+    lengths: [(&'static str, usize); K],
+) -> Result<(), DynamicsError> {
+    match lengths.into_iter().find(|&(_, got)| got != n) {
+        None => Ok(()),
+        Some((what, got)) => Err(modex_kinematics::KinematicsError::DimensionMismatch {
+            what,
+            expected: n,
+            got,
+        }
+        .into()),
     }
 }

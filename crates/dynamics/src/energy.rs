@@ -3,7 +3,7 @@
 use crate::crba::world_pass;
 use crate::data::Data;
 use crate::error::DynamicsError;
-use crate::rnea::{check, forward_pass};
+use crate::rnea::{check, check_rnea_lengths, forward_pass};
 use modex_kinematics::Model;
 use modex_lie::Twist;
 
@@ -16,6 +16,7 @@ pub fn kinetic_energy(
 ) -> Result<f64, DynamicsError> {
     check(model, "q", q)?;
     check(model, "qd", qd)?;
+    check_rnea_lengths(model, data, q, Some(qd), None)?;
     forward_pass(model, data, q, Some(qd), None, Twist::ZERO);
     Ok(data
         .velocity

@@ -81,6 +81,24 @@ pub(crate) trait Axis {
     }
 }
 
+/// `$step::<X, A, …>(args…)` with `A` the joint kind of `$motion` as a type (`motion::Axis`),
+/// followed by any further generic arguments of `$step`.
+macro_rules! with_axis {
+    ($motion:expr, $step:ident::<$x:ty $(, $extra:tt)*>($($arg:expr),* $(,)?)) => {{
+        use $crate::motion::{Prismatic, Revolute};
+        use modex_kinematics::JointMotion as M;
+        match $motion {
+            M::RevoluteX => $step::<$x, Revolute<0> $(, $extra)*>($($arg),*),
+            M::RevoluteY => $step::<$x, Revolute<1> $(, $extra)*>($($arg),*),
+            M::RevoluteZ => $step::<$x, Revolute<2> $(, $extra)*>($($arg),*),
+            M::PrismaticX => $step::<$x, Prismatic<0> $(, $extra)*>($($arg),*),
+            M::PrismaticY => $step::<$x, Prismatic<1> $(, $extra)*>($($arg),*),
+            M::PrismaticZ => $step::<$x, Prismatic<2> $(, $extra)*>($($arg),*),
+        }
+    }};
+}
+pub(crate) use with_axis;
+
 /// A revolute joint about e_K.
 pub(crate) struct Revolute<const K: usize>;
 /// A prismatic joint along e_K.
@@ -220,27 +238,6 @@ impl AxisTransform {
         }
     }
 
-    /// Rᵀ v.
-    #[inline(always)]
-    pub(crate) fn rotate_back(&self, v: DVec3) -> DVec3 {
-        let (c, s) = (self.c, self.s);
-        match self.kind {
-            AxisKind::RotX => DVec3::new(v.x, c * v.y + s * v.z, c * v.z - s * v.y),
-            AxisKind::RotY => DVec3::new(c * v.x - s * v.z, v.y, s * v.x + c * v.z),
-            AxisKind::RotZ => DVec3::new(c * v.x + s * v.y, c * v.y - s * v.x, v.z),
-            AxisKind::Translation => v,
-        }
-    }
-
-    /// Ad_{X⁻¹} ξ = (Rᵀ(v − p × ω), Rᵀ ω).
-    #[inline(always)]
-    pub(crate) fn inverse_act(&self, xi: &Twist) -> Twist {
-        Twist::new(
-            self.rotate_back(xi.v - self.p.cross(xi.w)),
-            self.rotate_back(xi.w),
-        )
-    }
-
     /// Ad_{X⁻¹}ᵀ F = (R f, R τ + p × R f): a child-frame wrench in the parent frame.
     #[inline(always)]
     pub(crate) fn act_wrench(&self, f: &Wrench) -> Wrench {
@@ -268,8 +265,9 @@ impl AxisTransform {
         .transpose()
     }
 
-    /// As an `Se3`.
-    #[inline(always)]
+    /// As an `Se3`, from the rotation's action on the basis: the reference the axis-typed
+    /// `se3_axis` is tested against.
+    #[cfg(test)]
     pub(crate) fn to_se3(self) -> Se3 {
         let r = glam::DMat3::from_cols(
             self.rotate(DVec3::X),
@@ -287,12 +285,8 @@ impl AxisTransform {
 pub(crate) trait JointFrame: Copy {
     /// f_{i−1,i}(q).
     fn build(placement: &Se3, m: JointMotion, q: f64) -> Self;
-    /// Ad_{X⁻¹} ξ.
-    fn inverse_act(&self, xi: &Twist) -> Twist;
     /// Ad_{X⁻¹}ᵀ F.
     fn act_wrench(&self, f: &Wrench) -> Wrench;
-    /// As an `Se3`.
-    fn se3(&self) -> Se3;
     /// R M Rᵀ.
     fn conjugate(&self, m: glam::DMat3) -> glam::DMat3;
     /// R v.
@@ -322,16 +316,8 @@ impl JointFrame for AxisTransform {
         AxisTransform::new(placement, m, q)
     }
     #[inline(always)]
-    fn inverse_act(&self, xi: &Twist) -> Twist {
-        AxisTransform::inverse_act(self, xi)
-    }
-    #[inline(always)]
     fn act_wrench(&self, f: &Wrench) -> Wrench {
         AxisTransform::act_wrench(self, f)
-    }
-    #[inline(always)]
-    fn se3(&self) -> Se3 {
-        self.to_se3()
     }
     #[inline(always)]
     fn conjugate(&self, m: glam::DMat3) -> glam::DMat3 {
@@ -413,16 +399,8 @@ impl JointFrame for Se3 {
         parent_from_joint(placement, false, m, q)
     }
     #[inline(always)]
-    fn inverse_act(&self, xi: &Twist) -> Twist {
-        self.adjoint_inverse_act(xi)
-    }
-    #[inline(always)]
     fn act_wrench(&self, f: &Wrench) -> Wrench {
         Se3::act_wrench(self, f)
-    }
-    #[inline(always)]
-    fn se3(&self) -> Se3 {
-        *self
     }
     #[inline(always)]
     fn conjugate(&self, m: glam::DMat3) -> glam::DMat3 {

@@ -1,9 +1,9 @@
 //! Recursive Newton–Euler on SE(3) (dissertation eqs. 35–37 as corrected in SPEC §2.7;
 //! Park–Bobrow–Ploen), in body frames and (v, ω) order.
 
-use crate::data::Data;
+use crate::data::{Data, check_lengths};
 use crate::error::DynamicsError;
-use crate::motion::{self, AxisTransform, JointFrame};
+use crate::motion::{self, Axis, AxisTransform, JointFrame, with_axis};
 use modex_kinematics::Model;
 use modex_lie::{Se3, Twist, Wrench};
 
@@ -25,7 +25,34 @@ pub(crate) fn check(model: &Model, what: &'static str, x: &[f64]) -> Result<(), 
     Ok(model.check_joint_vector(what, x)?)
 }
 
-/// Forward pass: f_{i−1,i}, V_i, V̇_i and the body wrench balance J_i V̇_i − ad*_{V_i} J_i V_i.
+/// Every length the RNEA passes index with (see [`check_lengths`]); absent rates are not read.
+#[inline(always)]
+pub(crate) fn check_rnea_lengths(
+    model: &Model,
+    data: &Data,
+    q: &[f64],
+    qd: Option<&[f64]>,
+    qdd: Option<&[f64]>,
+) -> Result<(), DynamicsError> {
+    let n = model.joints.len();
+    check_lengths(
+        n,
+        [
+            ("q", q.len()),
+            ("qd", qd.map_or(n, <[f64]>::len)),
+            ("qdd", qdd.map_or(n, <[f64]>::len)),
+            ("data.parent_from_joint", data.parent_from_joint.len()),
+            ("data.axis_transform", data.axis_transform.len()),
+            ("data.body_inertia", data.body_inertia.len()),
+            ("data.velocity", data.velocity.len()),
+            ("data.acceleration", data.acceleration.len()),
+            ("data.wrench", data.wrench.len()),
+            ("data.tau", data.tau.len()),
+        ],
+    )
+}
+
+/// Forward pass, base to tip: [`forward_step`] at each joint.
 #[inline(always)]
 fn forward_pass_with<X: JointFrame, const VEL: bool, const ACC: bool>(
     model: &Model,
@@ -35,50 +62,84 @@ fn forward_pass_with<X: JointFrame, const VEL: bool, const ACC: bool>(
     qdd: &[f64],
     a0: Twist,
 ) {
-    let mut v_parent = Twist::ZERO;
-    let mut a_parent = a0;
+    let mut parent = (Twist::ZERO, a0);
     for (i, j) in model.joints.iter().enumerate() {
-        let x = X::build(&j.parent_from_joint, j.motion, q[i]);
-        x.store(data, i);
-        let inertia = &data.body_inertia[i];
-        // Without velocities (gravity, mass-matrix columns) the twist and its products vanish.
-        let (v, a, f) = if VEL {
-            let sqd = motion::twist(j.motion, qd[i]);
-            let v = x.inverse_act(&v_parent) + sqd;
-            let mut a = x.inverse_act(&a_parent) + v.ad(&sqd);
-            if ACC {
-                a += motion::twist(j.motion, qdd[i]);
-            }
-            (v, a, inertia.apply(&a) - v.ad_dual(&inertia.apply(&v)))
-        } else {
-            let mut a = x.inverse_act(&a_parent);
-            if ACC {
-                a += motion::twist(j.motion, qdd[i]);
-            }
-            (Twist::ZERO, a, inertia.apply(&a))
-        };
-        data.wrench[i] = f;
-        data.velocity[i] = v;
-        data.acceleration[i] = a;
-        v_parent = v;
-        a_parent = a;
+        parent = with_axis!(
+            j.motion,
+            forward_step::<X, VEL, ACC>(
+                data,
+                i,
+                &j.parent_from_joint,
+                q[i],
+                // Absent rates are zero: their slices are empty and not read.
+                if VEL { qd[i] } else { 0.0 },
+                if ACC { qdd[i] } else { 0.0 },
+                &parent,
+            )
+        );
     }
 }
 
-/// Backward pass: F_i += Ad*_{f⁻¹_{i,i+1}} F_{i+1}, τ_i = S_iᵀ F_i; also writes the
-/// `parent_from_joint` frames for the caller.
+/// Forward pass at joint i, for a joint of kind `A`: f_{i−1,i}(q_i), V_i = Ad_{X⁻¹} V_{i−1} +
+/// S_i q̇_i, V̇_i = Ad_{X⁻¹} V̇_{i−1} + V_i × S_i q̇_i + S_i q̈_i and the body wrench balance
+/// F_i = J_i V̇_i − ad*_{V_i} J_i V_i. Returns (V_i, V̇_i).
+#[inline(always)]
+fn forward_step<X: JointFrame, A: Axis, const VEL: bool, const ACC: bool>(
+    data: &mut Data,
+    i: usize,
+    placement: &Se3,
+    q: f64,
+    qd: f64,
+    qdd: f64,
+    parent: &(Twist, Twist),
+) -> (Twist, Twist) {
+    let x = X::build_axis::<A>(placement, q);
+    x.store(data, i);
+    let inertia = &data.body_inertia[i];
+    // Without velocities (gravity, mass-matrix columns) the twist and its products vanish.
+    let (v, a, f) = if VEL {
+        let v = A::add_screw(&motion::inverse_act_axis::<X, A>(&x, &parent.0), qd);
+        let mut a = motion::inverse_act_axis::<X, A>(&x, &parent.1) + A::velocity_product(&v, qd);
+        if ACC {
+            a = A::add_screw(&a, qdd);
+        }
+        (v, a, inertia.apply(&a) - v.ad_dual(&inertia.apply(&v)))
+    } else {
+        let mut a = motion::inverse_act_axis::<X, A>(&x, &parent.1);
+        if ACC {
+            a = A::add_screw(&a, qdd);
+        }
+        (Twist::ZERO, a, inertia.apply(&a))
+    };
+    data.wrench[i] = f;
+    data.velocity[i] = v;
+    data.acceleration[i] = a;
+    (v, a)
+}
+
+/// Backward pass, tip to base: F_i += Ad*_{f⁻¹_{i,i+1}} F_{i+1}, τ_i = S_iᵀ F_i; also writes
+/// the `parent_from_joint` frames for the caller.
 #[inline(always)]
 fn backward_pass_with<X: JointFrame>(model: &Model, data: &mut Data) {
+    let mut from_child = Wrench::ZERO;
     for i in (0..model.nq()).rev() {
-        let f = data.wrench[i];
-        data.tau[i] = motion::project(model.joints[i].motion, &f);
-        let x = X::load(data, i);
-        if i > 0 {
-            let moved = x.act_wrench(&f);
-            data.wrench[i - 1] += moved;
-        }
-        data.parent_from_joint[i] = x.se3();
+        from_child = with_axis!(
+            model.joints[i].motion,
+            backward_step::<X>(data, i, &from_child)
+        );
     }
+}
+
+/// Backward pass at joint i, for a joint of kind `A`: adds what the child passes on, writes
+/// τ_i and the frame, and returns F_i in the parent's frame.
+#[inline(always)]
+fn backward_step<X: JointFrame, A: Axis>(data: &mut Data, i: usize, from_child: &Wrench) -> Wrench {
+    let f = data.wrench[i] + *from_child;
+    data.wrench[i] = f;
+    data.tau[i] = A::project(&f);
+    let x = X::load(data, i);
+    data.parent_from_joint[i] = x.se3_axis::<A>();
+    motion::act_wrench_axis::<X, A>(&x, &f)
 }
 
 /// The forward pass with the joint-frame representation chosen for the model; `None`
@@ -150,19 +211,39 @@ fn inverse_dynamics<'d>(
         }
         .into());
     }
-    forward_pass(
+    rnea_passes(
         model,
         data,
         q,
         qd,
         qdd,
         base_acceleration(model, with_gravity),
-    );
+        tool_wrench,
+    )?;
+    Ok(&data.tau)
+}
+
+modex_kinematics::widest_fn! {
+/// Both RNEA passes (the tool wrench added at the tip between them), compiled for the widest
+/// vector unit of the CPU (the same bits as the baseline build). The lengths are checked in
+/// here, where LLVM can use them to drop the bounds checks.
+fn rnea_passes / rnea_passes_baseline(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    qd: Option<&[f64]>,
+    qdd: Option<&[f64]>,
+    a0: Twist,
+    tool_wrench: Option<&Wrench>,
+) -> Result<(), DynamicsError> {
+    check_rnea_lengths(model, data, q, qd, qdd)?;
+    forward_pass(model, data, q, qd, qdd, a0);
     if let (Some(w), Some(last)) = (tool_wrench, data.wrench.last_mut()) {
         *last += model.last_from_tool.act_wrench(w);
     }
     backward_pass(model, data);
-    Ok(&data.tau)
+    Ok(())
+}
 }
 
 /// Inverse dynamics τ = M(q)q̈ + C(q, q̇)q̇ + φ(q) by the recursive Newton–Euler algorithm.
@@ -218,4 +299,74 @@ pub fn rnea_without_gravity<'d>(
     qdd: &[f64],
 ) -> Result<&'d [f64], DynamicsError> {
     inverse_dynamics(model, data, q, Some(qd), Some(qdd), false, None)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use modex_kinematics::module::defaults;
+
+    /// The build for this CPU's widest vector unit gives the baseline build's bits, with and
+    /// without the rate terms and the tool wrench.
+    #[test]
+    fn wide_build_matches_the_baseline_bit_for_bit() {
+        let wrench = Wrench::new(
+            glam::DVec3::new(0.3, -1.2, 2.0),
+            glam::DVec3::new(0.05, 0.1, -0.2),
+        );
+        for desc in [defaults::dissertation_7dof(), defaults::hyper_chain(10)] {
+            let model = Model::from_description(&desc).unwrap();
+            let mut data = Data::new(&model);
+            let n = model.nq();
+            for k in 0..16 {
+                let x = |c: f64| -> Vec<f64> {
+                    (0..n).map(|i| (c * (i + 7 * k) as f64).sin()).collect()
+                };
+                let (q, qd, qdd) = (x(1.3), x(0.7), x(2.9));
+                let a0 = base_acceleration(&model, k % 2 == 0);
+                let tool = (k % 3 == 0).then_some(&wrench);
+                for (v, a) in [
+                    (Some(&qd[..]), Some(&qdd[..])),
+                    (Some(&qd[..]), None),
+                    (None, None),
+                ] {
+                    rnea_passes(&model, &mut data, &q, v, a, a0, tool).unwrap();
+                    let wide = data.tau.clone();
+                    rnea_passes_baseline(&model, &mut data, &q, v, a, a0, tool).unwrap();
+                    for i in 0..n {
+                        assert_eq!(wide[i].to_bits(), data.tau[i].to_bits(), "{k} {i}");
+                    }
+                }
+            }
+        }
+    }
+
+    /// A `Data` made for a shorter chain: every RNEA entry point (and the kinetic energy,
+    /// which runs its forward pass) names the buffer instead of indexing past it.
+    #[test]
+    fn data_of_another_model_is_an_error_not_a_panic() {
+        let small = Model::from_description(&defaults::hyper_chain(2)).unwrap();
+        let big = Model::from_description(&defaults::hyper_chain(3)).unwrap();
+        let mut data = Data::new(&small);
+        let x = vec![0.1; big.nq()];
+        let mismatch = |e: DynamicsError| {
+            assert!(
+                matches!(
+                    e,
+                    DynamicsError::Kinematics(
+                        modex_kinematics::KinematicsError::DimensionMismatch {
+                            what: "data.parent_from_joint",
+                            expected: 10,
+                            got: 7,
+                        }
+                    )
+                ),
+                "{e:?}"
+            );
+        };
+        mismatch(rnea(&big, &mut data, &x, &x, &x).unwrap_err());
+        mismatch(nonlinear_effects(&big, &mut data, &x, &x).unwrap_err());
+        mismatch(generalized_gravity(&big, &mut data, &x).unwrap_err());
+        mismatch(crate::kinetic_energy(&big, &mut data, &x, &x).unwrap_err());
+    }
 }

@@ -9,19 +9,22 @@
 /// `widest_fn!(vis fn name / name_baseline(args) { body })` defines `name`, which runs `body`
 /// compiled for the widest vector unit of this CPU, and `name_baseline`, the same body for the
 /// baseline target (the reference the tests compare against). The body should be
-/// `#[inline(always)]` code: a call that is not inlined stays baseline.
+/// `#[inline(always)]` code: a call that is not inlined stays baseline. Exported (hidden) for
+/// the other crates' hot loops (`modex-dynamics`' passes), so there is one dispatch to audit.
+#[doc(hidden)]
+#[macro_export]
 macro_rules! widest_fn {
-    ($(#[$meta:meta])* $vis:vis fn $name:ident / $baseline:ident ($($arg:ident : $ty:ty),* $(,)?) $body:block) => {
+    ($(#[$meta:meta])* $vis:vis fn $name:ident / $baseline:ident ($($arg:ident : $ty:ty),* $(,)?) $(-> $ret:ty)? $body:block) => {
         $(#[$meta])*
-        $vis fn $name($($arg: $ty),*) {
+        $vis fn $name($($arg: $ty),*) $(-> $ret)? {
             #[cfg(target_arch = "x86_64")]
             {
                 #[target_feature(enable = "avx512f,avx512dq")]
-                fn avx512($($arg: $ty),*) {
+                fn avx512($($arg: $ty),*) $(-> $ret)? {
                     $baseline($($arg),*)
                 }
                 #[target_feature(enable = "avx2")]
-                fn avx2($($arg: $ty),*) {
+                fn avx2($($arg: $ty),*) $(-> $ret)? {
                     $baseline($($arg),*)
                 }
                 if std::arch::is_x86_feature_detected!("avx512f")
@@ -43,7 +46,7 @@ macro_rules! widest_fn {
 
         /// The baseline-target build of the same body.
         #[inline(always)]
-        fn $baseline($($arg: $ty),*) $body
+        fn $baseline($($arg: $ty),*) $(-> $ret)? $body
     };
 }
 
