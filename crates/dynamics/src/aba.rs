@@ -192,6 +192,7 @@ fn articulated_step<X: JointFrame, A: Axis>(
 /// ABA's pass 2 without the bias wrenches (which M⁻¹ does not need): the articulated inertias
 /// at q, kept as U_i/D_i and 1/D_i in `data.u_over_d` and `data.inv_d`, with the joint frames
 /// f_{i−1,i}(q_i) in the frame representation's buffer. Inputs are checked by the caller.
+#[inline(always)]
 pub(crate) fn articulated_inertias(
     model: &Model,
     data: &mut Data,

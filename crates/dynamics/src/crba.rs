@@ -11,6 +11,7 @@ use modex_kinematics::fk::step;
 use modex_kinematics::jacobian::space_column;
 
 /// World frames g_i and world screws s_i (into `data.world_from_joint`, `data.screw_world`).
+#[inline(always)]
 pub(crate) fn world_frames(model: &Model, data: &mut Data, q: &[f64]) {
     let t = model.translation_placements;
     let mut g = model.world_from_base;
@@ -22,6 +23,7 @@ pub(crate) fn world_frames(model: &Model, data: &mut Data, q: &[f64]) {
 }
 
 /// World frames g_i, world screws s_i and world-frame body inertias (into `data.composite`).
+#[inline(always)]
 pub(crate) fn world_pass(model: &Model, data: &mut Data, q: &[f64]) {
     let t = model.translation_placements;
     let mut g = model.world_from_base;
@@ -41,13 +43,12 @@ pub const CRBA_BODY_FRAME_MAX_DOF: usize = 18;
 
 /// Mass matrix M(q) (symmetric, both triangles). Writes `data.mass_matrix` (n×n row-major).
 pub fn crba<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d [f64], DynamicsError> {
-    check(model, "q", q)?;
-    if model.nq() <= CRBA_BODY_FRAME_MAX_DOF && model.translation_placements {
-        crba_body_frames::<AxisTransform>(model, data, q);
+    let frames = if model.nq() <= CRBA_BODY_FRAME_MAX_DOF && model.translation_placements {
+        CrbaFrames::Body
     } else {
-        crba_world(model, data, q);
-    }
-    Ok(&data.mass_matrix)
+        CrbaFrames::World
+    };
+    crba_in(model, data, q, frames)
 }
 
 /// [`crba`] forced to run in body frames (any size). Writes `data.mass_matrix`.
@@ -56,13 +57,7 @@ pub fn crba_body_frame<'d>(
     data: &'d mut Data,
     q: &[f64],
 ) -> Result<&'d [f64], DynamicsError> {
-    check(model, "q", q)?;
-    if model.translation_placements {
-        crba_body_frames::<AxisTransform>(model, data, q);
-    } else {
-        crba_body_frames::<modex_lie::Se3>(model, data, q);
-    }
-    Ok(&data.mass_matrix)
+    crba_in(model, data, q, CrbaFrames::Body)
 }
 
 /// [`crba`] forced to run in world coordinates (any size). Writes `data.mass_matrix`.
@@ -71,11 +66,46 @@ pub fn crba_world_frame<'d>(
     data: &'d mut Data,
     q: &[f64],
 ) -> Result<&'d [f64], DynamicsError> {
+    crba_in(model, data, q, CrbaFrames::World)
+}
+
+/// Where CRBA carries its composite inertias and columns.
+#[derive(Clone, Copy, Debug)]
+enum CrbaFrames {
+    /// Body frames, by joint transforms (fewer operations on short chains).
+    Body,
+    /// World coordinates, six multiply–adds per entry.
+    World,
+}
+
+fn crba_in<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    q: &[f64],
+    frames: CrbaFrames,
+) -> Result<&'d [f64], DynamicsError> {
     check(model, "q", q)?;
-    crba_world(model, data, q);
+    // A `Data` of another model is an error here rather than an index panic below.
+    data.check_sizes(model)?;
+    crba_passes(model, data, q, frames);
     Ok(&data.mass_matrix)
 }
 
+modex_kinematics::widest_fn! {
+/// CRBA's passes compiled for the widest vector unit of the CPU (the same bits as the baseline
+/// build).
+fn crba_passes / crba_passes_baseline(model: &Model, data: &mut Data, q: &[f64], frames: CrbaFrames) {
+    match frames {
+        CrbaFrames::Body if model.translation_placements => {
+            crba_body_frames::<AxisTransform>(model, data, q);
+        }
+        CrbaFrames::Body => crba_body_frames::<modex_lie::Se3>(model, data, q),
+        CrbaFrames::World => crba_world(model, data, q),
+    }
+}
+}
+
+#[inline(always)]
 fn crba_body_frames<X: JointFrame>(model: &Model, data: &mut Data, q: &[f64]) {
     let n = model.nq();
     for (i, j) in model.joints.iter().enumerate() {
@@ -98,6 +128,7 @@ fn crba_body_frames<X: JointFrame>(model: &Model, data: &mut Data, q: &[f64]) {
     }
 }
 
+#[inline(always)]
 fn crba_world(model: &Model, data: &mut Data, q: &[f64]) {
     world_pass(model, data, q);
     let n = model.nq();
@@ -163,4 +194,26 @@ pub fn solve_mass_matrix(model: &Model, data: &Data, b: &mut [f64]) -> Result<()
         b[i] = s / l[i * n + i];
     }
     Ok(())
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+
+    /// M of the wide build has the baseline build's bits in both frame choices (called by the
+    /// derivatives' test).
+    pub(crate) fn same_crba_bits(model: &Model, data: &mut Data, q: &[f64]) {
+        for frames in [CrbaFrames::Body, CrbaFrames::World] {
+            crba_passes(model, data, q, frames);
+            let wide = data.mass_matrix.clone();
+            crba_passes_baseline(model, data, q, frames);
+            for (i, (a, b)) in wide.iter().zip(&data.mass_matrix).enumerate() {
+                assert_eq!(
+                    a.to_bits(),
+                    b.to_bits(),
+                    "{frames:?} M entry {i}: {a} vs {b}"
+                );
+            }
+        }
+    }
 }

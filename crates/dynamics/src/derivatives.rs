@@ -74,9 +74,23 @@ pub fn rnea_derivatives<'d>(
     check(model, "qd", qd)?;
     check(model, "qdd", qdd)?;
     data.check_sizes(model)?;
+    rnea_derivative_passes(model, data, q, qd, qdd);
+    Ok((&data.dtau_dq, &data.dtau_dqd))
+}
+
+modex_kinematics::widest_fn! {
+/// [`rnea_derivatives`]' passes compiled for the widest vector unit of the CPU (the same bits
+/// as the baseline build).
+fn rnea_derivative_passes / rnea_derivative_passes_baseline(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+) {
     world_terms(model, data, q, qd, qdd);
     fill_rnea_derivatives(model, data);
-    Ok((&data.dtau_dq, &data.dtau_dqd))
+}
 }
 
 /// ∂g/∂q of the generalized gravity g(q) = RNEA(q, 0, 0) (the static torques' stiffness),
@@ -88,6 +102,14 @@ pub fn gravity_derivative<'d>(
 ) -> Result<&'d [f64], DynamicsError> {
     check(model, "q", q)?;
     data.check_sizes(model)?;
+    gravity_derivative_passes(model, data, q);
+    Ok(&data.dtau_dq)
+}
+
+modex_kinematics::widest_fn! {
+/// [`gravity_derivative`]'s passes compiled for the widest vector unit of the CPU (the same
+/// bits as the baseline build).
+fn gravity_derivative_passes / gravity_derivative_passes_baseline(model: &Model, data: &mut Data, q: &[f64]) {
     world_pass(model, data, q);
     let n = model.nq();
     // At rest every body accelerates as the base, A_i = A₀: ṡ_k = 0, B_i = 0, c_k = A₀ × s_k.
@@ -120,7 +142,7 @@ pub fn gravity_derivative<'d>(
             *d = t.upper_dq.dot(&s_j);
         }
     }
-    Ok(&data.dtau_dq)
+}
 }
 
 /// ∂q̈/∂q, ∂q̈/∂q̇ and ∂q̈/∂τ = M⁻¹ of forward dynamics q̈ = ABA(q, q̇, τ), n×n row-major, as
@@ -136,6 +158,14 @@ pub fn aba_derivatives<'d>(
     data.check_sizes(model)?;
     // Checks q, q̇, τ; leaves q̈ and the articulated factorisation (U_i/D_i, 1/D_i) at q.
     crate::aba(model, data, q, qd, tau)?;
+    aba_derivative_passes(model, data, q, qd);
+    Ok((&data.dqdd_dq, &data.dqdd_dqd, &data.mass_matrix_inverse))
+}
+
+modex_kinematics::widest_fn! {
+/// [`aba_derivatives`]' passes after ABA, compiled for the widest vector unit of the CPU (the
+/// same bits as the baseline build).
+fn aba_derivative_passes / aba_derivative_passes_baseline(model: &Model, data: &mut Data, q: &[f64], qd: &[f64]) {
     let qdd = std::mem::take(&mut data.qdd);
     world_terms(model, data, q, qd, &qdd);
     data.qdd = qdd;
@@ -161,10 +191,11 @@ pub fn aba_derivatives<'d>(
             &mut data.column_twist,
         );
     }
-    Ok((&data.dqdd_dq, &data.dqdd_dqd, &data.mass_matrix_inverse))
+}
 }
 
 /// Forward pass in world coordinates (screws, V, ṡ, c, f, B) and the composites I^c, B^c, F.
+#[inline(always)]
 fn world_terms(model: &Model, data: &mut Data, q: &[f64], qd: &[f64], qdd: &[f64]) {
     world_pass(model, data, q);
     let n = model.nq();
@@ -199,6 +230,7 @@ fn world_terms(model: &Model, data: &mut Data, q: &[f64], qd: &[f64], qdd: &[f64
 }
 
 /// The two O(n²) fills of ∂τ/∂q and ∂τ/∂q̇ from [`world_terms`], and τ_j = s_jᵀF_j.
+#[inline(always)]
 fn fill_rnea_derivatives(model: &Model, data: &mut Data) {
     let n = model.nq();
     for k in 0..n {
@@ -249,6 +281,55 @@ mod tests {
                 for (x, &b) in x_row.iter_mut().zip(b_row) {
                     *x -= a_ik * b;
                 }
+            }
+        }
+    }
+
+    /// The builds for this CPU's widest vector unit give the baseline builds' bits: every
+    /// derivative, M⁻¹ and M.
+    #[test]
+    fn wide_builds_match_the_baselines_bit_for_bit() {
+        fn same(what: &str, wide: &[f64], base: &[f64]) {
+            assert_eq!(wide.len(), base.len(), "{what}");
+            for (i, (a, b)) in wide.iter().zip(base).enumerate() {
+                assert_eq!(a.to_bits(), b.to_bits(), "{what} entry {i}: {a} vs {b}");
+            }
+        }
+        for desc in [defaults::dissertation_7dof(), defaults::hyper_chain(10)] {
+            let model = Model::from_description(&desc).unwrap();
+            let n = model.nq();
+            let mut data = Data::new(&model);
+            for k in 0..8 {
+                let x = |c: f64| -> Vec<f64> {
+                    (0..n).map(|i| (c * (i + 5 * k) as f64).sin()).collect()
+                };
+                let (q, qd, a) = (x(0.7), x(1.3), x(2.1));
+                rnea_derivative_passes(&model, &mut data, &q, &qd, &a);
+                let wide = (
+                    data.dtau_dq.clone(),
+                    data.dtau_dqd.clone(),
+                    data.tau.clone(),
+                );
+                rnea_derivative_passes_baseline(&model, &mut data, &q, &qd, &a);
+                same("rnea ∂τ/∂q", &wide.0, &data.dtau_dq);
+                same("rnea ∂τ/∂q̇", &wide.1, &data.dtau_dqd);
+                same("rnea τ", &wide.2, &data.tau);
+
+                gravity_derivative_passes(&model, &mut data, &q);
+                let wide = data.dtau_dq.clone();
+                gravity_derivative_passes_baseline(&model, &mut data, &q);
+                same("∂g/∂q", &wide, &data.dtau_dq);
+
+                crate::aba(&model, &mut data, &q, &qd, &a).unwrap();
+                aba_derivative_passes(&model, &mut data, &q, &qd);
+                let wide = (data.dqdd_dq.clone(), data.dqdd_dqd.clone());
+                crate::aba(&model, &mut data, &q, &qd, &a).unwrap();
+                aba_derivative_passes_baseline(&model, &mut data, &q, &qd);
+                same("∂q̈/∂q", &wide.0, &data.dqdd_dq);
+                same("∂q̈/∂q̇", &wide.1, &data.dqdd_dqd);
+
+                crate::minverse::tests::same_minverse_bits(&model, &mut data, &q);
+                crate::crba::tests::same_crba_bits(&model, &mut data, &q);
             }
         }
     }

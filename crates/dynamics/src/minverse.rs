@@ -28,13 +28,27 @@ pub fn minverse<'d>(
 ) -> Result<&'d [f64], DynamicsError> {
     check(model, "q", q)?;
     data.check_sizes(model)?;
-    articulated_inertias(model, data, q)?;
-    world_frames(model, data, q);
-    inverse_from_articulated(model, data);
+    minverse_passes(model, data, q)?;
     Ok(&data.mass_matrix_inverse)
 }
 
+modex_kinematics::widest_fn! {
+/// [`minverse`]'s passes compiled for the widest vector unit of the CPU (the same bits as the
+/// baseline build).
+fn minverse_passes / minverse_passes_baseline(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+) -> Result<(), DynamicsError> {
+    articulated_inertias(model, data, q)?;
+    world_frames(model, data, q);
+    inverse_from_articulated(model, data);
+    Ok(())
+}
+}
+
 /// U_i/D_i in world coordinates, from `data.u_over_d` and `data.world_from_joint`.
+#[inline(always)]
 fn u_over_d_in_world(model: &Model, data: &mut Data) {
     for i in 0..model.nq() {
         data.u_over_d_world[i] = data.world_from_joint[i].act_wrench(&data.u_over_d[i]);
@@ -43,6 +57,7 @@ fn u_over_d_in_world(model: &Model, data: &mut Data) {
 
 /// M⁻¹ into `data.mass_matrix_inverse` from the articulated factorisation at q
 /// (`data.u_over_d`, `data.inv_d`) and the world frames and screws at the same q.
+#[inline(always)]
 pub(crate) fn inverse_from_articulated(model: &Model, data: &mut Data) {
     let n = model.nq();
     u_over_d_in_world(model, data);
@@ -95,6 +110,7 @@ pub(crate) struct ArticulatedFactor<'a> {
 /// columns of B (48 flops per entry; a product with a formed M⁻¹ costs 2n per entry). The
 /// factor comes from a preceding [`inverse_from_articulated`] at the same q; `f` and `a` are
 /// n-long scratch.
+#[inline(always)]
 pub(crate) fn solve_negated(
     factor: &ArticulatedFactor<'_>,
     b: &[f64],
@@ -120,6 +136,21 @@ pub(crate) fn solve_negated(
             let m = *x - w_i.dot(a_k);
             *x = m;
             *a_k += s * m;
+        }
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+
+    /// M⁻¹ of the wide build has the baseline build's bits (called by the derivatives' test).
+    pub(crate) fn same_minverse_bits(model: &Model, data: &mut Data, q: &[f64]) {
+        minverse_passes(model, data, q).unwrap();
+        let wide = data.mass_matrix_inverse.clone();
+        minverse_passes_baseline(model, data, q).unwrap();
+        for (i, (a, b)) in wide.iter().zip(&data.mass_matrix_inverse).enumerate() {
+            assert_eq!(a.to_bits(), b.to_bits(), "M⁻¹ entry {i}: {a} vs {b}");
         }
     }
 }

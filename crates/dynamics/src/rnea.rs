@@ -342,7 +342,7 @@ mod tests {
     }
 
     /// A `Data` made for a shorter chain: every RNEA entry point (and the kinetic energy,
-    /// which runs its forward pass) names the buffer instead of indexing past it.
+    /// which runs its forward pass, and CRBA) names the buffer instead of indexing past it.
     #[test]
     fn data_of_another_model_is_an_error_not_a_panic() {
         let small = Model::from_description(&defaults::hyper_chain(2)).unwrap();
@@ -368,5 +368,7 @@ mod tests {
         mismatch(nonlinear_effects(&big, &mut data, &x, &x).unwrap_err());
         mismatch(generalized_gravity(&big, &mut data, &x).unwrap_err());
         mismatch(crate::kinetic_energy(&big, &mut data, &x, &x).unwrap_err());
+        mismatch(crate::crba(&big, &mut data, &x).unwrap_err());
+        mismatch(crate::crba_world_frame(&big, &mut data, &x).unwrap_err());
     }
 }
