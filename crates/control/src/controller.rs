@@ -44,7 +44,7 @@ impl ControlInput<'_> {
                     got: x.len(),
                 });
             }
-            if let Some(index) = x.iter().position(|v| !v.is_finite()) {
+            if let Some(index) = modex_lie::finite::first_non_finite(x) {
                 return Err(ControlError::NotFinite {
                     what,
                     index,

@@ -72,7 +72,7 @@ pub(crate) fn state_vector(
             problem: format!("has {} entries, expected {dof}", values.len()),
         });
     }
-    if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+    if let Some(i) = modex_lie::finite::first_non_finite(values) {
         return Err(ControlError::InvalidState {
             field,
             problem: format!("entry {i} = {:?} is not finite", values[i]),

@@ -248,11 +248,11 @@ impl ModuleDesign {
                 got: x.len(),
             });
         }
-        if let Some((index, &value)) = x.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        if let Some(index) = modex_lie::finite::first_non_finite(x) {
             return Err(DesignError::NotFinite {
                 what: "design variables".into(),
                 index,
-                value,
+                value: x[index],
             });
         }
         if x[0] < 1.0 || x[0].fract() != 0.0 || x[0] > MAX_MODULES as f64 {

@@ -530,11 +530,11 @@ fn check_objectives(id: CandidateId, row: &[f64], m: usize) -> Result<(), Design
             got: row.len(),
         });
     }
-    if let Some((index, &value)) = row.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+    if let Some(index) = modex_lie::finite::first_non_finite(row) {
         return Err(DesignError::NotFinite {
             what: what(),
             index,
-            value,
+            value: row[index],
         });
     }
     Ok(())

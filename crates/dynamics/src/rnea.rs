@@ -197,17 +197,13 @@ fn inverse_dynamics<'d>(
         }
     }
     if let Some(w) = tool_wrench
-        && let Some((index, &value)) = w
-            .to_vec6()
-            .0
-            .iter()
-            .enumerate()
-            .find(|(_, v)| !v.is_finite())
+        && let entries = w.to_vec6().0
+        && let Some(index) = modex_lie::finite::first_non_finite(&entries)
     {
         return Err(modex_kinematics::KinematicsError::NotFinite {
             what: "tool_wrench",
             index,
-            value,
+            value: entries[index],
         }
         .into());
     }

@@ -97,19 +97,11 @@ pub fn tool_positions(model: &Model, qs: &[f64], out: &mut [DVec3]) -> Result<()
             got: qs.len(),
         });
     }
-    // An OR over the exponent fields first (it vectorises, a search does not); the search
-    // only runs to name the culprit.
-    const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
-    let any_non_finite = qs.iter().fold(0u64, |acc, v| {
-        acc | u64::from(v.to_bits() & EXPONENT == EXPONENT)
-    });
-    if any_non_finite != 0
-        && let Some((index, &value)) = qs.iter().enumerate().find(|(_, v)| !v.is_finite())
-    {
+    if let Some(index) = modex_lie::finite::first_non_finite(qs) {
         return Err(KinematicsError::NotFinite {
             what: "qs",
             index,
-            value,
+            value: qs[index],
         });
     }
     if n == 0 {

@@ -346,8 +346,12 @@ impl Model {
                 got: x.len(),
             });
         }
-        if let Some((index, &value)) = x.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-            return Err(KinematicsError::NotFinite { what, index, value });
+        if let Some(index) = modex_lie::finite::first_non_finite(x) {
+            return Err(KinematicsError::NotFinite {
+                what,
+                index,
+                value: x[index],
+            });
         }
         Ok(())
     }

@@ -1,6 +1,7 @@
 #![doc = include_str!("../README.md")]
 
 pub mod cholesky;
+pub mod finite;
 pub mod inertia;
 pub mod mat6;
 pub mod se3;

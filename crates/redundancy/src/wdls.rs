@@ -274,11 +274,11 @@ impl Wdls {
                 got: row.len(),
             });
         }
-        if let Some((index, &value)) = row.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        if let Some(index) = modex_lie::finite::first_non_finite(row) {
             return Err(RedundancyError::NotFinite {
                 what: "row",
                 index,
-                value,
+                value: row[index],
             });
         }
         if !target.is_finite() {
@@ -416,11 +416,11 @@ impl Wdls {
                 got: q.len(),
             });
         }
-        if let Some((index, &value)) = q.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        if let Some(index) = modex_lie::finite::first_non_finite(q) {
             return Err(RedundancyError::NotFinite {
                 what: "q",
                 index,
-                value,
+                value: q[index],
             });
         }
         if !(dt.is_finite() && dt > 0.0) {

@@ -62,10 +62,10 @@ pub(crate) fn check_vector(what: &'static str, x: &[f64], n: usize) -> Result<()
             got: x.len(),
         });
     }
-    if let Some((i, &v)) = x.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+    if let Some(i) = modex_lie::finite::first_non_finite(x) {
         return Err(SimError::InvalidParameter {
             field: format!("{what}[{i}]"),
-            value: v,
+            value: x[i],
             allowed: "a finite number",
         });
     }
