@@ -424,31 +424,91 @@ fn law_a_run(timing: Timing) -> (Vec<u64>, String, Option<f64>) {
     )
 }
 
-/// Check 42: Law A is bit-reproducible over its first 1000 samples, in the "continuous"
-/// setting (h = T_s = 1e-5) and the realistic one (T_s = 1 ms, plant at 1e-4), where the
-/// emotional integral saturates and the loop diverges. No stability assertion: the flag is
-/// recorded (and printed), and the run must have exercised the BELBIC path.
+/// FNV-1a over the little-endian bytes of the bits: the digest of a whole run.
+fn digest(bits: &[u64]) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for byte in bits.iter().flat_map(|b| b.to_le_bytes()) {
+        h = (h ^ u64::from(byte)).wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+/// One timing's record in the regression file: the digest of all 6 000 words, the rows of
+/// samples 0, 100, …, 900 in hex (to say where a change starts), the final state and the
+/// divergence flag.
+fn law_a_record(timing: Timing) -> serde_json::Value {
+    let (bits, state, diverged) = law_a_run(timing);
+    assert_eq!(bits.len(), 1000 * 6);
+    let active = bits
+        .chunks(6)
+        .any(|c| c[3..].iter().any(|&b| f64::from_bits(b) != 0.0));
+    assert!(
+        active,
+        "{timing:?}: u_p stayed zero, nothing would be compared"
+    );
+    println!("Law A {timing:?}: divergence flag {diverged:?}");
+    let rows: Vec<Vec<String>> = bits
+        .chunks(6)
+        .step_by(100)
+        .map(|c| c.iter().map(|b| format!("{b:016x}")).collect())
+        .collect();
+    serde_json::json!({
+        "h": timing.h,
+        "substeps": timing.substeps,
+        "digest_fnv1a64": digest(&bits),
+        "rows_every_100_samples_tau_then_u_p": rows,
+        "final_state": state,
+        "diverged_at": diverged,
+    })
+}
+
+/// Check 42: Law A is bit-reproducible over its first 1000 samples, against a regression stored
+/// in `fixtures/regression/law-a-e8.json`, in the "continuous" setting (h = T_s = 1e-5) and the
+/// realistic one (T_s = 1 ms, plant at 1e-4), where the emotional integral saturates and the
+/// loop diverges. No stability assertion: the flag is recorded (and printed), and the run must
+/// have exercised the BELBIC path. `MODEX_BLESS=1 cargo test -p modex-control --test
+/// spec_control spec_check_42` rewrites the file, after a change that is meant to move the bits.
 #[test]
 fn spec_check_42_law_a_is_bit_reproducible() {
-    for timing in [
+    let records: Vec<serde_json::Value> = [
         Timing::continuous(H),
         Timing {
             h: 1e-4,
             substeps: 10,
         },
-    ] {
-        let (bits, state, diverged) = law_a_run(timing);
-        let (again, state_again, diverged_again) = law_a_run(timing);
-        assert_eq!(bits.len(), 1000 * 6);
-        assert!(bits == again, "{timing:?}: the two runs differ");
-        assert_eq!(state, state_again);
-        assert_eq!(diverged, diverged_again);
-        let active = bits
-            .chunks(6)
-            .any(|c| c[3..].iter().any(|&b| f64::from_bits(b) != 0.0));
-        assert!(active, "{timing:?}: u_p stayed zero, nothing was compared");
-        println!("Law A {timing:?}: divergence flag {diverged:?}");
+    ]
+    .into_iter()
+    .map(law_a_record)
+    .collect();
+    let got = serde_json::json!({
+        "what": "SPEC check 42: BELBIC-SMC Law A on E8 (+10 % plant, eq. 78), seedless; tau and u_p of the first 1000 samples",
+        "runs": records,
+    });
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures/regression/law-a-e8.json");
+    if std::env::var_os("MODEX_BLESS").is_some() {
+        let text = serde_json::to_string_pretty(&got).expect("serialises") + "\n";
+        std::fs::write(&path, text).expect("the regression file is writable");
+        return;
     }
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| {
+        panic!(
+            "{}: {e}; run with MODEX_BLESS=1 to create it",
+            path.display()
+        )
+    });
+    let stored: serde_json::Value =
+        serde_json::from_str(&text).expect("the regression file is JSON");
+    for (k, (g, s)) in got["runs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(stored["runs"].as_array().expect("runs"))
+        .enumerate()
+    {
+        assert_eq!(g, s, "run {k} differs from the stored regression");
+    }
+    assert_eq!(got, stored);
 }
 
 /// Check 43: in a logged E8 SMC run started off the surface, every sample where

@@ -2,7 +2,7 @@
 //! (written by `fixtures/reference/generate_dynamics.py` from our URDF export) holds seeded
 //! random states (q, q̇, q̈, τ) with Pinocchio's mass matrix (CRBA), inverse dynamics (RNEA),
 //! forward dynamics (ABA), nonlinear effects, generalized gravity and Coriolis matrix. Ours must
-//! agree in every entry to REL = 1e-9 relative to the largest |entry| of the reference quantity
+//! agree in every entry to REL = 2e-11 relative to the largest |entry| of the reference quantity
 //! in that state, with an absolute floor of 1e-12: |ours − Pinocchio| ≤ max(REL·scale, ABS).
 //!
 //! Every `derivatives-<robot>.json` (from `generate_derivatives.py`) holds Pinocchio's
@@ -22,7 +22,9 @@ use serde::de::DeserializeOwned;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-const REL: f64 = 1e-9;
+/// 100 × the worst relative difference measured over every robot and state (2.2e-13, ABA on
+/// hyper-100; every other quantity ≤ 8.1e-15).
+const REL: f64 = 2e-11;
 const ABS: f64 = 1e-12;
 /// States a file must have, unless [`REQUIRED`] says otherwise.
 const MIN_STATES: usize = 50;

@@ -76,7 +76,7 @@ fn spec_check_22_mass_matrix_is_symmetric_positive_definite() {
 fn spec_check_23_rnea_equals_the_global_form() {
     let model = dissertation_7dof();
     let mut data = Data::new(&model);
-    for (q, qd, qdd) in states(&model, 23, 100) {
+    for (q, qd, qdd) in states(&model, 23, 200) {
         let tau = rnea(&model, &mut data, &q, &qd, &qdd).unwrap().to_vec();
         let global = GlobalForm::new(&model, &q, &qd).unwrap();
         let tau_global = global.inverse_dynamics(&qd, &qdd, &modex_lie::Wrench::ZERO);
@@ -126,7 +126,7 @@ fn spec_check_25_gravity_is_the_gradient_of_the_potential() {
     let model = dissertation_7dof();
     let mut data = Data::new(&model);
     let zero = [0.0; 7];
-    for (q, _, _) in states(&model, 25, 100) {
+    for (q, _, _) in states(&model, 25, 200) {
         let phi = generalized_gravity(&model, &mut data, &q).unwrap().to_vec();
         let via_rnea = rnea(&model, &mut data, &q, &zero, &zero).unwrap().to_vec();
         assert_eq!(phi, via_rnea);
@@ -156,7 +156,7 @@ fn spec_check_26_mass_matrix_columns_from_rnea() {
     let model = dissertation_7dof();
     let mut data = Data::new(&model);
     let zero = [0.0; 7];
-    for (q, _, _) in states(&model, 26, 50) {
+    for (q, _, _) in states(&model, 26, 200) {
         let m = crba(&model, &mut data, &q).unwrap().to_vec();
         for j in 0..7 {
             let mut e = [0.0; 7];
@@ -187,6 +187,9 @@ fn spec_check_27_kinetic_energy_two_ways() {
     }
 }
 
+/// The largest |E(t) − E(0)| over `steps` RK4 steps of free motion, divided by the initial
+/// kinetic energy T(0) (the potential's offset is arbitrary, so a drift relative to E would
+/// shrink with it).
 fn rk4_energy_drift(model: &Model, q0: &[f64], qd0: &[f64], h: f64, steps: usize) -> f64 {
     let mut data = Data::new(model);
     let n = model.nq();
@@ -198,6 +201,7 @@ fn rk4_energy_drift(model: &Model, q0: &[f64], qd0: &[f64], h: f64, steps: usize
     };
     let (mut q, mut qd) = (q0.to_vec(), qd0.to_vec());
     let mut data_e = Data::new(model);
+    let t0 = kinetic_energy(model, &mut data_e, &q, &qd).expect("valid state");
     let mut energy = |q: &[f64], qd: &[f64]| {
         kinetic_energy(model, &mut data_e, q, qd).expect("valid state")
             + potential_energy(model, &mut data_e, q).expect("valid state")
@@ -220,7 +224,7 @@ fn rk4_energy_drift(model: &Model, q0: &[f64], qd0: &[f64], h: f64, steps: usize
             q[i] += h / 6.0 * (k1q[i] + 2.0 * k2q[i] + 2.0 * k3q[i] + k4q[i]);
             qd[i] += h / 6.0 * (k1v[i] + 2.0 * k2v[i] + 2.0 * k3v[i] + k4v[i]);
         }
-        worst = worst.max(((energy(&q, &qd) - e0) / e0.abs().max(1e-12)).abs());
+        worst = worst.max(((energy(&q, &qd) - e0) / t0).abs());
     }
     worst
 }
@@ -228,10 +232,23 @@ fn rk4_energy_drift(model: &Model, q0: &[f64], qd0: &[f64], h: f64, steps: usize
 #[test]
 fn spec_check_28_energy_is_conserved_in_free_motion() {
     let model = dissertation_7dof();
-    let (q, qd, _) = states(&model, 28, 1).remove(0);
-    let qd: Vec<f64> = qd.iter().map(|v| 0.3 * v).collect();
-    let drift = rk4_energy_drift(&model, &q, &qd, 1e-4, 10_000);
-    assert!(drift <= 1e-8, "relative energy drift {drift:e} over 1 s");
+    let mut rng = ChaCha8Rng::seed_from_u64(28);
+    let mut worst = 0.0_f64;
+    for (q, _, _) in states(&model, 28, 16) {
+        // At full speed: every joint starts at its velocity limit, with a random sign.
+        let qd: Vec<f64> = model
+            .joints
+            .iter()
+            .map(|j| j.limits.velocity * if rng.random::<bool>() { 1.0 } else { -1.0 })
+            .collect();
+        let drift = rk4_energy_drift(&model, &q, &qd, 1e-4, 10_000);
+        assert!(
+            drift <= 1e-8,
+            "energy drift {drift:e} of T(0) over 1 s from {q:?}, {qd:?}"
+        );
+        worst = worst.max(drift);
+    }
+    println!("check 28: worst |ΔE|/T(0) over 1 s from 16 states at the velocity limits: {worst:e}");
 }
 
 #[test]
@@ -239,7 +256,7 @@ fn spec_check_29_power_identity_and_documented_non_skewness() {
     let model = dissertation_7dof();
     let mut data = Data::new(&model);
     let mut largest_asymmetry = 0.0_f64;
-    for (q, qd, _) in states(&model, 29, 50) {
+    for (q, qd, _) in states(&model, 29, 200) {
         let h = 1e-6;
         let qp: Vec<f64> = q.iter().zip(&qd).map(|(q, v)| q + h * v).collect();
         let qm: Vec<f64> = q.iter().zip(&qd).map(|(q, v)| q - h * v).collect();
@@ -283,7 +300,7 @@ fn spec_check_29_power_identity_and_documented_non_skewness() {
 fn spec_check_30_tool_jacobian_of_the_global_form_is_the_body_jacobian() {
     let model = dissertation_7dof();
     let mut kin = model.create_data();
-    for (q, qd, _) in states(&model, 30, 100) {
+    for (q, qd, _) in states(&model, 30, 200) {
         let jt = GlobalForm::new(&model, &q, &qd).unwrap().tool_jacobian();
         let jb = jacobian_body(&model, &mut kin, &q).unwrap();
         for (c, col) in jb.iter().enumerate() {
@@ -396,7 +413,7 @@ fn tool_wrench_enters_as_the_transposed_body_jacobian() {
         glam::DVec3::new(0.3, -1.2, 2.0),
         glam::DVec3::new(0.05, 0.02, -0.1),
     );
-    for (q, qd, qdd) in states(&model, 39, 50) {
+    for (q, qd, qdd) in states(&model, 39, 200) {
         let base = rnea(&model, &mut data, &q, &qd, &qdd).unwrap().to_vec();
         let loaded = modex_dynamics::rnea_with_tool_wrench(&model, &mut data, &q, &qd, &qdd, &f)
             .unwrap()

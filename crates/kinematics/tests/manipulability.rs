@@ -55,12 +55,43 @@ fn spec_check_14_manipulability_regression_at_q_star() {
     assert!((xy.abs() - 0.93).abs() < 0.02, "rotational xy = {xy}");
 }
 
+/// G = J̃J̃ᵀ of a 6 × 7 scaled Jacobian, by the definition.
+fn gram(j: &[Vec<f64>]) -> [[f64; 6]; 6] {
+    std::array::from_fn(|r| std::array::from_fn(|c| (0..7).map(|k| j[r][k] * j[c][k]).sum()))
+}
+
+/// The lower Cholesky factor of a symmetric positive-definite 6 × 6 matrix (written here, so
+/// the test does not reuse the eigen-decomposition or the SVD it checks).
+fn cholesky6(g: &[[f64; 6]; 6]) -> [[f64; 6]; 6] {
+    let mut l = [[0.0; 6]; 6];
+    for i in 0..6 {
+        for k in 0..=i {
+            let dot: f64 = (0..k).map(|m| l[i][m] * l[k][m]).sum();
+            l[i][k] = if i == k {
+                (g[i][i] - dot).sqrt()
+            } else {
+                (g[i][k] - dot) / l[k][k]
+            };
+        }
+    }
+    l
+}
+
+/// vᵀ G⁻¹ v = |L⁻¹ v|² by forward substitution.
+fn quadratic_form_of_inverse(l: &[[f64; 6]; 6], v: &[f64; 6]) -> f64 {
+    let mut y = [0.0; 6];
+    for i in 0..6 {
+        y[i] = (v[i] - (0..i).map(|m| l[i][m] * y[m]).sum::<f64>()) / l[i][i];
+    }
+    y.iter().map(|x| x * x).sum()
+}
+
 #[test]
 fn spec_check_13_ellipsoid_geometry() {
     let model = dissertation_7dof();
     let mut data = model.create_data();
     let mut rng = ChaCha8Rng::seed_from_u64(13);
-    for _ in 0..100 {
+    for _ in 0..200 {
         let u: Vec<f64> = (0..7).map(|_| rng.random::<f64>()).collect();
         let mut q = model.configuration_from_unit(&u);
         q[2] = q[2].abs().max(0.1); // away from the θ3 = 0 singularity
@@ -68,32 +99,109 @@ fn spec_check_13_ellipsoid_geometry() {
         let qd_max: Vec<f64> = model.joints.iter().map(|j| j.limits.velocity).collect();
         let m = manipulability(&model, &jt, &qd_max, LengthUnit::Metre).unwrap();
         let j = &m.scaled_jacobian;
-        // The 6-D ellipsoid: images of unit ν satisfy Vᵀ (J̃J̃ᵀ)⁻¹ V ≤ 1. Checked on each 3-D block
-        // with its own matrix (the block ellipsoids are exact projections).
+        // J̃ = J R with R = diag(q̇_max) (eq. 24), in metres.
+        for (c, col) in jt.iter().enumerate() {
+            for (r, x) in col.to_vec6().0.iter().enumerate() {
+                assert_eq!(j[r][c], x * qd_max[c], "J̃[{r}][{c}]");
+            }
+        }
+
+        // The 6-D ellipsoid {J̃ν : |ν| ≤ 1} = {V : Vᵀ(J̃J̃ᵀ)⁻¹V ≤ 1}, with G = J̃J̃ᵀ formed and
+        // factored here.
+        let g = gram(j);
+        let l = cholesky6(&g);
+        let image = |nu: &[f64]| -> [f64; 6] {
+            std::array::from_fn(|r| (0..7).map(|c| j[r][c] * nu[c]).sum())
+        };
+        for _ in 0..50 {
+            let mut nu: Vec<f64> = (0..7).map(|_| rng.random_range(-1.0..1.0)).collect();
+            let norm = nu.iter().map(|x| x * x).sum::<f64>().sqrt();
+            nu.iter_mut().for_each(|x| *x /= norm);
+            let quad = quadratic_form_of_inverse(&l, &image(&nu));
+            assert!(quad <= 1.0 + 1e-9, "outside the 6-D ellipsoid: {quad}");
+        }
+        // The top right-singular vector (power iteration on J̃ᵀJ̃, here) maps onto the boundary,
+        // and |J̃v| is the largest reported singular value.
+        let mut v = vec![1.0; 7];
+        for _ in 0..2000 {
+            let w = image(&v);
+            let mut next: Vec<f64> = (0..7)
+                .map(|c| (0..6).map(|r| j[r][c] * w[r]).sum())
+                .collect();
+            let norm = next.iter().map(|x| x * x).sum::<f64>().sqrt();
+            next.iter_mut().for_each(|x| *x /= norm);
+            v = next;
+        }
+        let top = image(&v);
+        let sigma_1 = top.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let quad = quadratic_form_of_inverse(&l, &top);
+        assert!((quad - 1.0).abs() <= 1e-9, "top singular image: {quad}");
+        // The 6-D semi-axes are the reported singular values: the largest is σ₁, their squares
+        // sum to tr G and multiply to det G = Π L_ii².
+        let sv = &m.singular_values;
+        assert!(sv.windows(2).all(|w| w[0] >= w[1]));
+        assert!(
+            (sv[0] - sigma_1).abs() <= 1e-9 * sigma_1,
+            "σ₁ {} vs {sigma_1}",
+            sv[0]
+        );
+        let trace: f64 = (0..6).map(|i| g[i][i]).sum();
+        let sum_sq: f64 = sv.iter().map(|s| s * s).sum();
+        assert!(
+            (sum_sq - trace).abs() <= 1e-12 * trace,
+            "Σσ² {sum_sq} vs tr {trace}"
+        );
+        let det: f64 = (0..6).map(|i| l[i][i] * l[i][i]).product();
+        let prod_sq: f64 = sv.iter().take(6).map(|s| s * s).product();
+        assert!(
+            (prod_sq - det).abs() <= 1e-9 * det,
+            "Πσ² {prod_sq:e} vs det {det:e}"
+        );
+
+        // Each 3-D block: B = J̃_b J̃_bᵀ formed and inverted here (glam's cofactor inverse).
         for (e, first) in [(&m.translational, 0), (&m.rotational, 3)] {
-            let a = e.matrix.unwrap();
+            let b = glam::DMat3::from_cols_array_2d(&std::array::from_fn(|r| {
+                std::array::from_fn(|c| (0..7).map(|k| j[first + r][k] * j[first + c][k]).sum())
+            }));
+            let b_inv = b.inverse();
+            let scale = e.semi_axes[0] * e.semi_axes[0];
+            for (k, d) in e.directions.iter().enumerate() {
+                // The semi-axis is an eigenpair of B: B d = s² d, d a unit vector.
+                let d = glam::DVec3::from_array(*d);
+                let s2 = e.semi_axes[k] * e.semi_axes[k];
+                assert!((d.length() - 1.0).abs() <= 1e-12, "direction {k}");
+                assert!(
+                    (b * d - d * s2).length() <= 1e-10 * scale,
+                    "block {first} axis {k}"
+                );
+                // Its end lies on the boundary of {v : vᵀB⁻¹v ≤ 1}.
+                let x = d * e.semi_axes[k];
+                let quad = x.dot(b_inv * x);
+                assert!((quad - 1.0).abs() <= 1e-9, "semi-axis {k}: {quad}");
+            }
+            // The reported matrix is B⁻¹, and block images lie inside.
+            let a = glam::DMat3::from_cols_array_2d(&e.matrix.unwrap()).transpose();
+            assert!(
+                a.abs_diff_eq(
+                    b_inv,
+                    1e-9 * b_inv
+                        .to_cols_array()
+                        .iter()
+                        .fold(0.0_f64, |m, x| m.max(x.abs()))
+                )
+            );
             for _ in 0..50 {
                 let mut nu: Vec<f64> = (0..7).map(|_| rng.random_range(-1.0..1.0)).collect();
                 let norm = nu.iter().map(|x| x * x).sum::<f64>().sqrt();
                 nu.iter_mut().for_each(|x| *x /= norm);
-                let v: [f64; 3] =
-                    std::array::from_fn(|r| (0..7).map(|c| j[first + r][c] * nu[c]).sum());
-                let quad: f64 = (0..3)
-                    .map(|r| (0..3).map(|c| v[r] * a[r][c] * v[c]).sum::<f64>())
-                    .sum();
-                assert!(quad <= 1.0 + 1e-9, "outside its ellipsoid: {quad}");
-            }
-            // Each semi-axis end lies on the boundary.
-            for (k, d) in e.directions.iter().enumerate() {
-                let x = d.map(|c| c * e.semi_axes[k]);
-                let quad: f64 = (0..3)
-                    .map(|r| (0..3).map(|c| x[r] * a[r][c] * x[c]).sum::<f64>())
-                    .sum();
-                assert!((quad - 1.0).abs() <= 1e-9, "semi-axis {k}: {quad}");
+                let v = glam::DVec3::from_array(std::array::from_fn(|r| {
+                    (0..7).map(|c| j[first + r][c] * nu[c]).sum()
+                }));
+                let quad = v.dot(b_inv * v);
+                assert!(quad <= 1.0 + 1e-9, "outside its block ellipsoid: {quad}");
             }
         }
-        // The 6-D semi-axes are the singular values; their product is √det(J̃J̃ᵀ).
-        assert!(m.singular_values.windows(2).all(|w| w[0] >= w[1]));
+        // Yoshikawa's w = √det(J̃J̃ᵀ).
         let scaled_cols: Vec<modex_lie::Twist> = (0..7)
             .map(|c| {
                 modex_lie::Twist::from_vec6(&modex_lie::Vec6(std::array::from_fn(|r| j[r][c])))
@@ -104,6 +212,11 @@ fn spec_check_13_ellipsoid_geometry() {
             (w - m.yoshikawa).abs() <= 1e-9 * w.max(1e-300),
             "{w} vs {}",
             m.yoshikawa
+        );
+        assert!(
+            (w * w - det).abs() <= 1e-9 * det,
+            "w² {:e} vs det {det:e}",
+            w * w
         );
     }
 }

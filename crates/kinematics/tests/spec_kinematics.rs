@@ -203,7 +203,7 @@ fn spec_check_08_compact_and_explicit_columns_equal_adjoint_columns() {
 fn spec_check_09_column_causality() {
     let model = dissertation_7dof();
     let mut data = model.create_data();
-    for q in random_states(&model, 5, 50) {
+    for q in random_states(&model, 5, 200) {
         let j = jacobian_space(&model, &mut data, &q).unwrap().to_vec();
         for i in 0..7 {
             for jj in i..7 {
@@ -258,7 +258,7 @@ fn spec_check_10_manipulability_is_frame_invariant_and_equals_the_minors() {
         }
     }
     // The minors themselves (θ₂ = 0): each 6×6 minor of J_s with column k deleted.
-    for mut q in random_states(&model, 7, 50) {
+    for mut q in random_states(&model, 7, 200) {
         q[1] = 0.0;
         let j = jacobian_space(&model, &mut data, &q).unwrap().to_vec();
         for (k, mk) in minors(&q).iter().enumerate() {

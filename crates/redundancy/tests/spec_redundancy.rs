@@ -331,7 +331,7 @@ fn spec_check_18_oca_row_equals_finite_differences_at_a_material_point() {
     let model = dissertation_7dof();
     let h = 1e-6;
     let mut worst: f64 = 0.0;
-    for item in 0..40u64 {
+    for item in 0..200u64 {
         let q = random_q(&model, 18, item);
         for k in 0..model.capsules.len() {
             let obstacle = ball_beside(
@@ -491,7 +491,10 @@ fn spec_check_20_clamped_joint_gets_exactly_the_limit_velocity_and_the_rest_is_r
     let bounds = JointBounds::from_model(&model);
     let mut data = model.create_data();
     let dt = 1e-3;
-    for item in 0..50u64 {
+    // Draws whose free solution would cross the limit (the check proper), and of those the
+    // ones with q₁ the only clamped joint (the re-solve compared with faer).
+    let (mut crossing, mut single) = (0, 0);
+    for item in 0..200u64 {
         let mut q = random_q(&model, 20, item);
         q[0] = 0.030 - 2e-6; // 2 µm below the q₁ limit
         let jt = to_rows(jacobian_tip(&model, &mut data, &q).unwrap());
@@ -525,10 +528,12 @@ fn spec_check_20_clamped_joint_gets_exactly_the_limit_velocity_and_the_rest_is_r
         if q[0] + free[0] * dt <= 0.030 {
             continue;
         }
+        crossing += 1;
         assert!(out.clamped >= 1 && wdls.clamped()[0]);
         // Exactly the velocity that reaches the limit.
         assert_eq!(got[0], (0.030 - q[0]) / dt);
         if out.clamped == 1 {
+            single += 1;
             // The others: the least-squares solution with column 1 removed (faer).
             let s = [1.0, 1.0, 1.0, 0.1, 0.1, 0.1];
             let mut rows = Vec::new();
@@ -547,6 +552,14 @@ fn spec_check_20_clamped_joint_gets_exactly_the_limit_velocity_and_the_rest_is_r
             assert_close("re-solved free joints", &got[1..], &reference, 1e-9);
         }
     }
+    println!(
+        "check 20: {crossing} of 200 draws cross the q₁ limit, {single} with q₁ alone clamped"
+    );
+    // Both branches must be exercised by a fair share of the draws, or the test proves nothing.
+    assert!(
+        crossing >= 150 && single >= 100,
+        "{crossing} crossing, {single} single"
+    );
 }
 
 #[test]

@@ -59,10 +59,11 @@ fn the_plant_matches_mujoco_on_a_replayed_case_study_torque_history() {
         replay["mujoco_version"],
         tau.len()
     );
-    // The arm moves by radians and decimetres; the engines agree to 1e-8 (measured 1.2e-11).
+    // The arm moves by radians and decimetres; the engines agree to 1e-9, ~100 × the measured
+    // 1.16e-11.
     assert!(excursion > 0.1, "the replay barely moves the arm");
     assert!(
-        worst < 1e-8,
+        worst < 1e-9,
         "worst difference {worst:e} at hold {worst_at}"
     );
 }
