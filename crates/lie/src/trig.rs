@@ -1,9 +1,13 @@
 //! sin and cos together, branch-free, so that loops over many angles vectorise.
 //!
 //! Cody–Waite reduction by π/2 and the minimax polynomials of fdlibm's `__kernel_sin` /
-//! `__kernel_cos` on [−π/4, π/4]; within 1 ulp of the correctly rounded result for
-//! |x| ≤ 2¹⁹·π/2 (checked against `f64::sin_cos` in the tests). Larger or non-finite arguments
-//! fall back to `f64::sin_cos`. The result is the same on every machine: no FMA, no libm.
+//! `__kernel_cos` on [−π/4, π/4], for |x| ≤ [`FAST_RANGE`] (8·10⁵, below 2¹⁹·π/2 where the
+//! two-constant reduction stays accurate). The tests compare with the platform's
+//! `f64::sin_cos` (glibc's `sin`/`cos`, themselves within an ulp of the correctly rounded
+//! value): within 1 ulp on [−20, 20] (the measured worst is 0.9999), and within
+//! 4·10⁻¹⁶·(1 + |x|/10⁵) absolute up to `FAST_RANGE`. On that range the result is the same on
+//! every machine (no FMA, no libm). Larger and non-finite arguments fall back to
+//! `f64::sin_cos`, whose bits are the platform's.
 
 // fdlibm's constants are kept digit for digit as published, so they can be checked against it.
 #![allow(clippy::excessive_precision)]
@@ -116,7 +120,7 @@ mod tests {
     }
 
     #[test]
-    fn agrees_with_libm_within_an_ulp_or_two() {
+    fn agrees_with_libm_within_an_ulp() {
         let mut worst_s = 0.0_f64;
         let mut worst_c = 0.0_f64;
         let mut worst_abs = 0.0_f64;
@@ -133,9 +137,12 @@ mod tests {
             }
             x += 0.000_731;
         }
+        println!(
+            "sin_cos vs f64::sin_cos on [-20, 20]: sin {worst_s} ulp, cos {worst_c} ulp, abs {worst_abs:e}"
+        );
         assert!(worst_abs <= 2.3e-16, "abs {worst_abs:e}");
         assert!(
-            worst_s <= 2.0 && worst_c <= 2.0,
+            worst_s <= 1.0 && worst_c <= 1.0,
             "ulps: sin {worst_s}, cos {worst_c}"
         );
         for &x in &[
