@@ -832,13 +832,6 @@ fn cxx_flags(p: &Pinocchio) -> Vec<String> {
     f
 }
 
-/// FNV-1a, to notice a changed source or command line.
-pub(crate) fn fnv1a(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-    })
-}
-
 /// Compiles `pinocchio_timing` into `out` unless the binary is up to date; returns its path.
 fn compile_pinocchio(root: &Path, out: &Path, p: &Pinocchio) -> Result<(PathBuf, String), String> {
     let src = root.join("xtask/bench/pinocchio_timing.cpp");
@@ -860,7 +853,7 @@ fn compile_pinocchio(root: &Path, out: &Path, p: &Pinocchio) -> Result<(PathBuf,
     ]);
     let line = format!("{} {}", p.cxx, args.join(" "));
     let stamp_path = out.join("pinocchio_timing.stamp");
-    let stamp = format!("{:016x} {line}\n", fnv1a(&source));
+    let stamp = format!("{:016x} {line}\n", modex_sweep::fnv1a64(&source));
     if bin.exists() && std::fs::read_to_string(&stamp_path).is_ok_and(|s| s == stamp) {
         eprintln!("{} is up to date", bin.display());
         return Ok((bin, flags));

@@ -3,7 +3,7 @@
 //! `mj_step` on the same exported MJCF, timed the same way in the same run
 //! (`xtask/bench/mujoco_timing.c` mirrors [`crate::bench::time_per_call`]).
 
-use crate::bench::{STATES, States, Timing, fnv1a, time_per_call};
+use crate::bench::{STATES, States, Timing, time_per_call};
 use crate::{output, robots};
 use modex_control::{ControlInput, Controller, Smc, SmcParams};
 use modex_sim::{Integrator, Plant, PlantState};
@@ -60,7 +60,7 @@ fn compile(root: &Path, out: &Path) -> Result<(PathBuf, String), String> {
     ];
     let line = format!("{cc} {}", args.join(" "));
     let stamp_path = out.join("mujoco_timing.stamp");
-    let stamp = format!("{:016x} {line}\n", fnv1a(&source));
+    let stamp = format!("{:016x} {line}\n", modex_sweep::fnv1a64(&source));
     if bin.exists() && std::fs::read_to_string(&stamp_path).is_ok_and(|s| s == stamp) {
         return Ok((bin, line));
     }

@@ -84,21 +84,21 @@ pub fn line_plot(
     })
 }
 
-/// Renders into a temporary file beside `path`, then renames it into place, so a killed run
+/// Renders in memory, then writes the file atomically (`output::write_atomic`), so a killed run
 /// never leaves a truncated figure.
 fn render_atomic(
     path: &Path,
     size: (u32, u32),
     draw: impl FnOnce(&DrawingArea<SVGBackend<'_>, plotters::coord::Shift>) -> Result<(), String>,
 ) -> Result<(), String> {
-    let tmp = path.with_extension("svg.tmp");
+    let mut svg = String::new();
     {
-        let root = SVGBackend::new(&tmp, size).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
         root.fill(&WHITE).map_err(|e| e.to_string())?;
         draw(&root)?;
         root.present().map_err(|e| e.to_string())?;
     }
-    std::fs::rename(&tmp, path).map_err(|e| format!("cannot write {}: {e}", path.display()))
+    crate::output::write_atomic(path, svg.as_bytes())
 }
 
 /// The colour of series `k`.

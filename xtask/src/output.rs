@@ -1,6 +1,5 @@
 //! Writing results: atomically (temp file in the same folder, then rename), never over inputs.
 
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 /// The workspace root (the parent of this crate).
@@ -18,25 +17,10 @@ pub fn experiment_dir(out: &Path, experiment: &str) -> Result<PathBuf, String> {
     Ok(dir)
 }
 
-/// Writes `bytes` to `path` atomically.
+/// Writes `bytes` to `path` atomically (`modex_sweep::write_atomic`: a fresh temporary file in
+/// the same folder, then a rename).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), String> {
-    let dir = path.parent().unwrap_or(Path::new("."));
-    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    result.map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        format!("cannot write {}: {e}", path.display())
-    })
+    modex_sweep::write_atomic(path, bytes).map_err(|e| format!("cannot write: {e}"))
 }
 
 /// Writes pretty JSON atomically.
@@ -68,10 +52,11 @@ pub struct WithProgress<'a, S> {
     pub bar: indicatif::ProgressBar,
 }
 
-impl<S: modex_design_opt::Sweep> modex_design_opt::Sweep for WithProgress<'_, S> {
+impl<S: modex_sweep::Sweep> modex_sweep::Sweep for WithProgress<'_, S> {
     const KIND: &'static str = S::KIND;
     type Config = S::Config;
     type Output = S::Output;
+    type Error = S::Error;
 
     fn config(&self) -> &S::Config {
         self.sweep.config()
@@ -85,7 +70,7 @@ impl<S: modex_design_opt::Sweep> modex_design_opt::Sweep for WithProgress<'_, S>
         self.sweep.task_count()
     }
 
-    fn run_task(&self, task: u64) -> Result<S::Output, modex_design_opt::DesignError> {
+    fn run_task(&self, task: u64) -> Result<S::Output, S::Error> {
         let out = self.sweep.run_task(task);
         self.bar.inc(1);
         out
@@ -93,13 +78,13 @@ impl<S: modex_design_opt::Sweep> modex_design_opt::Sweep for WithProgress<'_, S>
 }
 
 /// `sweep`'s tasks in task order (`run_all`), with a progress bar labelled `what`.
-pub fn run_all_with_progress<S: modex_design_opt::Sweep>(
+pub fn run_all_with_progress<S: modex_sweep::Sweep>(
     sweep: &S,
     what: &str,
 ) -> Result<Vec<S::Output>, String> {
     let bar = progress_bar(sweep.task_count());
     bar.set_message(what.to_string());
-    let runs = modex_design_opt::sweep::run_all(&WithProgress {
+    let runs = modex_sweep::run_all(&WithProgress {
         sweep,
         bar: bar.clone(),
     })

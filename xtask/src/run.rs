@@ -59,7 +59,7 @@ fn config_hash(file: &MissionFile, text: &str, quick: bool) -> String {
     if quick {
         all.push_str("\nquick\n");
     }
-    format!("{:016x}", modex_design_opt::sweep::fnv1a64(all.as_bytes()))
+    format!("{:016x}", modex_sweep::fnv1a64(all.as_bytes()))
 }
 
 /// Refuses a folder holding another configuration's results (or anything else) unless `force`.

@@ -35,13 +35,12 @@
 use crate::output::{git_revision, write_atomic, write_json};
 use modex_control::ControllerParams;
 use modex_design_opt::design_problem::{OBJECTIVES, SENSES};
-use modex_design_opt::sweep::{ConfigHash, ShardOutcome, temporary_files};
-use modex_design_opt::{
-    DesignProblemConfig, DesignSweep, DesignSweepConfig, Nsga2, Nsga2Options, Shard, Sweep,
-    config_hash, merge_dir, run_shard,
-};
+use modex_design_opt::{DesignProblemConfig, DesignSweep, DesignSweepConfig, Nsga2, Nsga2Options};
 use modex_sim::e8;
 use modex_sim::monte_carlo::{SingleLinkMonteCarlo, SingleLinkMonteCarloConfig};
+use modex_sweep::{
+    ConfigHash, Shard, ShardOutcome, Sweep, config_hash, merge_dir, run_shard, temporary_files,
+};
 use serde::Deserialize;
 use serde_json::{Value, json};
 use std::fmt::Write as _;

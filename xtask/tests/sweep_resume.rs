@@ -10,8 +10,8 @@ use common::{
     xtask,
 };
 use modex_control::{ControllerParams, SmcParams};
-use modex_design_opt::sweep::{config_hash, read_shard_file, shard_files, temporary_files};
 use modex_sim::monte_carlo::SingleLinkMonteCarloConfig;
+use modex_sweep::{config_hash, read_shard_file, shard_files, temporary_files};
 use serde_json::Value;
 use std::path::Path;
 use std::time::{Duration, Instant};

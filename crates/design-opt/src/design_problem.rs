@@ -19,7 +19,6 @@ use crate::error::{DesignError, check_positive};
 use crate::nsga2::{Candidate, Problem, Variable};
 use crate::numeric::sweep_angles;
 use crate::pareto::Sense;
-use crate::sweep::Sweep;
 use crate::units::{Torque, Volume};
 use modex_dynamics::static_torque_sweep;
 use modex_kinematics::analysis::manipulability::yoshikawa;
@@ -28,6 +27,7 @@ use modex_kinematics::jacobian::jacobian_tip;
 use modex_kinematics::module::{Module, RobotDescription, defaults};
 use modex_kinematics::{Data, JointKind, Model};
 use modex_lie::Twist;
+use modex_sweep::Sweep;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -560,6 +560,7 @@ impl Sweep for DesignSweep {
     const KIND: &'static str = "design";
     type Config = DesignSweepConfig;
     type Output = DesignEvaluation;
+    type Error = DesignError;
 
     fn config(&self) -> &DesignSweepConfig {
         &self.config

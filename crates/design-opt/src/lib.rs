@@ -6,7 +6,6 @@ pub mod error;
 pub mod nsga2;
 pub mod numeric;
 pub mod pareto;
-pub mod sweep;
 pub mod units;
 pub mod utility;
 pub mod zdt;
@@ -23,8 +22,5 @@ pub use error::DesignError;
 pub use nsga2::{Candidate, CandidateId, Nsga2, Nsga2Options, Nsga2Report, Problem, Variable};
 pub use numeric::{NumericAlternative, NumericConfig, numeric_alternatives};
 pub use pareto::{Sense, hypervolume_2d, non_dominated};
-pub use sweep::{
-    Manifest, Merged, Shard, ShardOutcome, Sweep, config_hash, merge, merge_dir, run_shard,
-};
 pub use units::{Torque, Volume};
 pub use utility::{Decision, UtilityConfig, argmax, decide_default, decide_linear};

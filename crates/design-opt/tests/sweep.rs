@@ -4,11 +4,11 @@
 
 use modex_design_opt::design_problem::{DesignProblemConfig, DesignSweep, DesignSweepConfig};
 use modex_design_opt::nsga2::{self, Nsga2, Nsga2Options, Problem};
-use modex_design_opt::sweep::{
-    ConfigHash, Shard, ShardFile, ShardOutcome, Sweep, canonical_json, config_hash, fnv1a64, merge,
-    merge_dir, read_shard_file, run_all, run_shard, shard_files, write_json_atomic,
-};
 use modex_design_opt::{DesignError, DesignEvaluation, DesignProblem};
+use modex_sweep::{
+    ConfigHash, Shard, ShardFile, ShardOutcome, Sweep, SweepError, canonical_json, config_hash,
+    fnv1a64, merge, merge_dir, read_shard_file, run_all, run_shard, shard_files, write_json_atomic,
+};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -42,6 +42,7 @@ impl Sweep for Toy {
     const KIND: &'static str = "toy";
     type Config = ToyConfig;
     type Output = ToyResult;
+    type Error = DesignError;
     fn config(&self) -> &ToyConfig {
         &self.0
     }
@@ -155,7 +156,7 @@ fn a_rerun_skips_finished_shards_and_refuses_foreign_ones() {
     });
     let err = run_shard(&other, shard, &dir).unwrap_err();
     assert!(
-        matches!(err, DesignError::ConfigHashMismatch { .. }),
+        matches!(err, SweepError::ConfigHashMismatch { .. }),
         "{err}"
     );
     assert!(err.to_string().contains("shard-0001-of-0003.json"), "{err}");
@@ -178,7 +179,7 @@ fn missing_tasks_are_an_error_naming_ids_and_files() {
     }
     let err = merge_dir::<ToyResult>(&dir, None).unwrap_err();
     match &err {
-        DesignError::MissingTasks {
+        SweepError::MissingTasks {
             count,
             tasks,
             files,
@@ -203,7 +204,7 @@ fn missing_tasks_are_an_error_naming_ids_and_files() {
     );
     assert!(matches!(
         merge::<ToyResult>(&[], None),
-        Err(DesignError::Empty { .. })
+        Err(SweepError::Empty { .. })
     ));
 }
 
@@ -218,7 +219,7 @@ fn duplicate_tasks_are_an_error_naming_ids_and_files() {
     std::fs::copy(&a, &copy).unwrap();
     let err = merge_dir::<ToyResult>(&dir, None).unwrap_err();
     match &err {
-        DesignError::DuplicateTasks { tasks, files } => {
+        SweepError::DuplicateTasks { tasks, files } => {
             assert_eq!(tasks, &[1, 3, 5, 7]);
             // Files in name order: "…-copy.json" sorts before ".json".
             assert_eq!(files, &[copy.clone(), a.clone()]);
@@ -233,7 +234,7 @@ fn duplicate_tasks_are_an_error_naming_ids_and_files() {
     write_json_atomic(&a, &f).unwrap();
     assert!(matches!(
         merge_dir::<ToyResult>(&dir, None),
-        Err(DesignError::DuplicateTasks { .. })
+        Err(SweepError::DuplicateTasks { .. })
     ));
     // A task in the wrong shard.
     f.results.pop();
@@ -241,7 +242,7 @@ fn duplicate_tasks_are_an_error_naming_ids_and_files() {
     write_json_atomic(&a, &f).unwrap();
     assert!(matches!(
         merge_dir::<ToyResult>(&dir, None),
-        Err(DesignError::TaskNotInShard { task: 2, .. })
+        Err(SweepError::TaskNotInShard { task: 2, .. })
     ));
 }
 
@@ -257,7 +258,7 @@ fn a_mismatched_config_hash_is_an_error() {
     run_shard(&other, Shard::new(1, 2).unwrap(), &dir).unwrap();
     let err = merge_dir::<ToyResult>(&dir, None).unwrap_err();
     assert!(
-        matches!(err, DesignError::ConfigHashMismatch { .. }),
+        matches!(err, SweepError::ConfigHashMismatch { .. }),
         "{err}"
     );
     println!("{err}");
@@ -267,7 +268,7 @@ fn a_mismatched_config_hash_is_an_error() {
     let expected = config_hash(sweep.config()).unwrap();
     assert!(matches!(
         merge_dir::<ToyResult>(&d2, Some(expected)),
-        Err(DesignError::ConfigHashMismatch { .. })
+        Err(SweepError::ConfigHashMismatch { .. })
     ));
     // Files of different shard counts do not mix.
     let d3 = fresh_dir("counts");
@@ -275,7 +276,7 @@ fn a_mismatched_config_hash_is_an_error() {
     run_shard(&sweep, Shard::new(1, 3).unwrap(), &d3).unwrap();
     assert!(matches!(
         merge_dir::<ToyResult>(&d3, None),
-        Err(DesignError::InconsistentShards {
+        Err(SweepError::InconsistentShards {
             what: "shard count",
             ..
         })

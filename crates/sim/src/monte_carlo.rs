@@ -6,10 +6,9 @@
 use crate::closed_loop::{JointMetrics, RunStatus};
 use crate::e8;
 use modex_control::ControllerParams;
-use modex_design_opt::DesignError;
-use modex_design_opt::sweep::Sweep;
 use modex_dynamics::perturb::{ParameterFactors, perturbed_model};
 use modex_kinematics::Model;
+use modex_sweep::Sweep;
 use serde::{Deserialize, Serialize};
 
 /// The E8 Monte Carlo: controllers × uncertainty draws.
@@ -112,6 +111,7 @@ impl Sweep for SingleLinkMonteCarlo {
     const KIND: &'static str = "single-link-monte-carlo";
     type Config = SingleLinkMonteCarloConfig;
     type Output = MonteCarloRun;
+    type Error = crate::SimError;
 
     fn config(&self) -> &SingleLinkMonteCarloConfig {
         &self.config
@@ -125,20 +125,17 @@ impl Sweep for SingleLinkMonteCarlo {
         self.config.controllers.len() as u64 * self.config.draws
     }
 
-    fn run_task(&self, task: u64) -> Result<MonteCarloRun, DesignError> {
-        let fail = |message: String| DesignError::External { task, message };
+    fn run_task(&self, task: u64) -> Result<MonteCarloRun, crate::SimError> {
         let c = self.config.controllers.len() as u64;
         let (label, params) = &self.config.controllers[(task % c) as usize];
         let draw = task / c;
         let seed = self.config.seed.wrapping_add(draw);
         let n = self.nominal.nq();
         let factors = ParameterFactors::seeded(n, self.config.max_uncertainty, seed);
-        let truth =
-            perturbed_model(&e8::description(), &factors).map_err(|e| fail(e.to_string()))?;
+        let truth = perturbed_model(&e8::description(), &factors)?;
         let mut options = e8::options(false, 0);
         options.duration = self.config.duration;
-        let report = e8::simulate(params, &truth, &self.nominal, &options)
-            .map_err(|e| fail(e.to_string()))?;
+        let report = e8::simulate(params, &truth, &self.nominal, &options)?;
         Ok(MonteCarloRun {
             controller: label.clone(),
             draw,

@@ -1,7 +1,7 @@
 //! The E8 Monte Carlo as a sweep: bit-identical on 1 and 2 threads and across shard splits.
 
-use modex_design_opt::sweep::{Shard, Sweep, merge_dir, run_all, run_shard};
 use modex_sim::monte_carlo::{MonteCarloRun, SingleLinkMonteCarlo, SingleLinkMonteCarloConfig};
+use modex_sweep::{Shard, Sweep, merge_dir, run_all, run_shard};
 
 fn sweep() -> SingleLinkMonteCarlo {
     let mut config =

@@ -361,7 +361,7 @@ fn fingerprint_with_scenarios(scenarios: &std::path::Path, budget: Budget) -> St
         text.push_str(&name.display().to_string());
         text.push_str(&std::fs::read_to_string(&f).unwrap_or_default());
     }
-    format!("{:016x}", modex_design_opt::sweep::fnv1a64(text.as_bytes()))
+    format!("{:016x}", modex_sweep::fnv1a64(text.as_bytes()))
 }
 
 /// Refuses an output folder that holds results of another configuration (or files that are

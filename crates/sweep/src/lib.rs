@@ -16,8 +16,45 @@
 //! A command line over this is a thin layer: parse the config, build the sweep, call
 //! `run_shard(&sweep, shard, dir)`; to merge, `merge_dir::<serde_json::Value>(dir, Some(hash))`
 //! works for any sweep.
+//!
+//! ```
+//! use modex_sweep::{Merged, Shard, Sweep, merge_dir, run_all, run_shard};
+//!
+//! /// Task t's result is t²; the config is the number of tasks.
+//! struct Squares(u64);
+//!
+//! impl Sweep for Squares {
+//!     const KIND: &'static str = "squares";
+//!     type Config = u64;
+//!     type Output = u64;
+//!     type Error = std::convert::Infallible;
+//!     fn config(&self) -> &u64 { &self.0 }
+//!     fn seed(&self) -> u64 { 0 }
+//!     fn task_count(&self) -> u64 { self.0 }
+//!     fn run_task(&self, task: u64) -> Result<u64, Self::Error> { Ok(task * task) }
+//! }
+//!
+//! # fn main() -> Result<(), modex_sweep::SweepError> {
+//! let sweep = Squares(5);
+//! assert_eq!(run_all(&sweep)?, [0, 1, 4, 9, 16]);
+//! // The same sweep as three shards (three jobs of a scheduler array), then merged.
+//! let dir = std::env::temp_dir().join(format!("modex-sweep-doc-{}", std::process::id()));
+//! # let _ = std::fs::remove_dir_all(&dir);
+//! std::fs::create_dir_all(&dir).expect("a folder");
+//! for i in 0..3 {
+//!     run_shard(&sweep, Shard::new(i, 3)?, &dir)?;
+//! }
+//! let merged: Merged<u64> = merge_dir(&dir, None)?;
+//! assert_eq!(merged.results, [0, 1, 4, 9, 16]);
+//! assert_eq!(merged.manifest.shard_count, 3);
+//! # std::fs::remove_dir_all(&dir).ok();
+//! # Ok(())
+//! # }
+//! ```
 
-use crate::error::DesignError;
+mod error;
+
+pub use error::SweepError;
 use rayon::prelude::*;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
@@ -47,8 +84,10 @@ pub trait Sweep: Sync {
     fn seed(&self) -> u64;
     /// Number of tasks; task ids are `0..task_count()`.
     fn task_count(&self) -> u64;
+    /// Why a task can fail (reported as the source of [`SweepError::TaskFailed`]).
+    type Error: std::error::Error + Send + Sync + 'static;
     /// Runs task `task`. Must depend only on the config and the id.
-    fn run_task(&self, task: u64) -> Result<Self::Output, DesignError>;
+    fn run_task(&self, task: u64) -> Result<Self::Output, Self::Error>;
 }
 
 /// FNV-1a, 64 bit (offset basis 0xcbf29ce484222325, prime 0x100000001b3).
@@ -89,8 +128,8 @@ impl<'de> Deserialize<'de> for ConfigHash {
     }
 }
 
-fn json_error(path: impl Into<PathBuf>, e: &serde_json::Error) -> DesignError {
-    DesignError::Json {
+fn json_error(path: impl Into<PathBuf>, e: &serde_json::Error) -> SweepError {
+    SweepError::Json {
         path: path.into(),
         message: e.to_string(),
     }
@@ -99,7 +138,7 @@ fn json_error(path: impl Into<PathBuf>, e: &serde_json::Error) -> DesignError {
 /// The canonical JSON of a value: no whitespace, object keys sorted (by their UTF-8 bytes) at
 /// every level, numbers as serde_json writes them (shortest round-trip form). Independent of
 /// field order and of serde_json's `preserve_order` feature.
-pub fn canonical_json<C: Serialize + ?Sized>(config: &C) -> Result<String, DesignError> {
+pub fn canonical_json<C: Serialize + ?Sized>(config: &C) -> Result<String, SweepError> {
     let value = serde_json::to_value(config).map_err(|e| json_error("<config>", &e))?;
     let mut out = String::new();
     write_canonical(&value, &mut out).map_err(|e| json_error("<config>", &e))?;
@@ -139,7 +178,7 @@ fn write_canonical(v: &serde_json::Value, out: &mut String) -> Result<(), serde_
 }
 
 /// FNV-1a 64 of the canonical JSON of `config`.
-pub fn config_hash<C: Serialize + ?Sized>(config: &C) -> Result<ConfigHash, DesignError> {
+pub fn config_hash<C: Serialize + ?Sized>(config: &C) -> Result<ConfigHash, SweepError> {
     Ok(ConfigHash(fnv1a64(canonical_json(config)?.as_bytes())))
 }
 
@@ -158,14 +197,14 @@ impl fmt::Display for Shard {
     }
 }
 
-fn shard_error(text: &str, problem: impl Into<String>) -> DesignError {
-    DesignError::InvalidShard {
+fn shard_error(text: &str, problem: impl Into<String>) -> SweepError {
+    SweepError::InvalidShard {
         text: text.into(),
         problem: problem.into(),
     }
 }
 
-fn parse_u64(text: &str, part: &str, value: &str) -> Result<u64, DesignError> {
+fn parse_u64(text: &str, part: &str, value: &str) -> Result<u64, SweepError> {
     value.trim().parse::<u64>().map_err(|_| {
         shard_error(
             text,
@@ -175,10 +214,10 @@ fn parse_u64(text: &str, part: &str, value: &str) -> Result<u64, DesignError> {
 }
 
 impl std::str::FromStr for Shard {
-    type Err = DesignError;
+    type Err = SweepError;
 
     /// Parses "I/N" (0 ≤ I < N).
-    fn from_str(text: &str) -> Result<Self, DesignError> {
+    fn from_str(text: &str) -> Result<Self, SweepError> {
         let (i, n) = text
             .split_once('/')
             .ok_or_else(|| shard_error(text, "expected I/N, e.g. 0/4"))?;
@@ -193,11 +232,11 @@ impl Shard {
     pub const ALL: Shard = Shard { index: 0, count: 1 };
 
     /// Shard `index` of `count`; errors when count = 0 or index ≥ count.
-    pub fn new(index: u64, count: u64) -> Result<Self, DesignError> {
+    pub fn new(index: u64, count: u64) -> Result<Self, SweepError> {
         Self::checked(&format!("{index}/{count}"), index, count)
     }
 
-    fn checked(text: &str, index: u64, count: u64) -> Result<Self, DesignError> {
+    fn checked(text: &str, index: u64, count: u64) -> Result<Self, SweepError> {
         if count == 0 {
             return Err(shard_error(text, "the shard count N must be >= 1"));
         }
@@ -212,7 +251,7 @@ impl Shard {
 
     /// The shard a scheduler assigned, from the process environment; see
     /// [`Shard::from_vars`].
-    pub fn from_env(count: Option<u64>) -> Result<Option<Self>, DesignError> {
+    pub fn from_env(count: Option<u64>) -> Result<Option<Self>, SweepError> {
         Self::from_vars(|name| std::env::var(name).ok(), count)
     }
 
@@ -226,8 +265,8 @@ impl Shard {
     pub fn from_vars<F: Fn(&str) -> Option<String>>(
         get: F,
         count: Option<u64>,
-    ) -> Result<Option<Self>, DesignError> {
-        let var = |name: &str| -> Result<Option<u64>, DesignError> {
+    ) -> Result<Option<Self>, SweepError> {
+        let var = |name: &str| -> Result<Option<u64>, SweepError> {
             get(name)
                 .map(|v| {
                     v.trim().parse::<u64>().map_err(|_| {
@@ -337,10 +376,20 @@ pub enum ShardOutcome {
 /// Writes `value` as pretty JSON to `path` atomically: a fresh temporary file in the same
 /// folder, flushed to disk, then renamed over `path` (the folder is created if needed). A
 /// writer killed part-way leaves the temporary file, never a partial `path`.
-pub fn write_json_atomic<T: Serialize + ?Sized>(path: &Path, value: &T) -> Result<(), DesignError> {
+pub fn write_json_atomic<T: Serialize + ?Sized>(path: &Path, value: &T) -> Result<(), SweepError> {
+    let mut bytes = serde_json::to_vec_pretty(value).map_err(|e| json_error(path, &e))?;
+    bytes.push(b'\n');
+    write_atomic(path, &bytes)
+}
+
+/// Writes `bytes` to `path` atomically: into a fresh hidden temporary file in the same folder
+/// (named by pid, clock and a counter, created with `create_new`, so two writers never share
+/// one), synced, then renamed over `path`. Readers see the old file or the whole new one; a
+/// writer killed part-way leaves only its temporary file. Creates the folder if needed.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SweepError> {
     let io = |p: &Path| {
         let p = p.to_path_buf();
-        move |source| DesignError::Io { path: p, source }
+        move |source| SweepError::Io { path: p, source }
     };
     let dir = path
         .parent()
@@ -351,11 +400,9 @@ pub fn write_json_atomic<T: Serialize + ?Sized>(path: &Path, value: &T) -> Resul
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| "out".into());
-    let bytes = serde_json::to_vec_pretty(value).map_err(|e| json_error(path, &e))?;
     let (tmp, mut f) = create_temporary(dir, &name)?;
     let result = (|| {
-        f.write_all(&bytes).map_err(io(&tmp))?;
-        f.write_all(b"\n").map_err(io(&tmp))?;
+        f.write_all(bytes).map_err(io(&tmp))?;
         f.sync_all().map_err(io(&tmp))?;
         // Closed before the rename (Windows cannot rename an open file).
         drop(f);
@@ -382,7 +429,7 @@ fn temporary_name(name: &str, nonce: u64) -> String {
 /// start at pid 1; a re-queued task may run on another host while the first still writes):
 /// sharing one temporary file would let one writer truncate the file the other renames into
 /// place, exposing a partial shard file.
-fn create_temporary(dir: &Path, name: &str) -> Result<(PathBuf, std::fs::File), DesignError> {
+fn create_temporary(dir: &Path, name: &str) -> Result<(PathBuf, std::fs::File), SweepError> {
     let clock = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0, |d| d.as_nanos() as u64);
@@ -400,20 +447,20 @@ fn create_temporary(dir: &Path, name: &str) -> Result<(PathBuf, std::fs::File), 
             Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists && attempts < 16 => {
                 attempts += 1;
             }
-            Err(source) => return Err(DesignError::Io { path: tmp, source }),
+            Err(source) => return Err(SweepError::Io { path: tmp, source }),
         }
     }
 }
 
 /// Leftover temporary files of interrupted shard writes in `dir` (`.shard-*.json.tmp-*`),
 /// sorted: [`merge_dir`] ignores them; they are safe to delete once no shard is running.
-pub fn temporary_files(dir: &Path) -> Result<Vec<PathBuf>, DesignError> {
+pub fn temporary_files(dir: &Path) -> Result<Vec<PathBuf>, SweepError> {
     let mut files = Vec::new();
-    for e in std::fs::read_dir(dir).map_err(|source| DesignError::Io {
+    for e in std::fs::read_dir(dir).map_err(|source| SweepError::Io {
         path: dir.to_path_buf(),
         source,
     })? {
-        let e = e.map_err(|source| DesignError::Io {
+        let e = e.map_err(|source| SweepError::Io {
             path: dir.to_path_buf(),
             source,
         })?;
@@ -427,14 +474,14 @@ pub fn temporary_files(dir: &Path) -> Result<Vec<PathBuf>, DesignError> {
 }
 
 /// Reads a shard file (any result type; `serde_json::Value` reads every sweep's).
-pub fn read_shard_file<R: DeserializeOwned>(path: &Path) -> Result<ShardFile<R>, DesignError> {
-    let text = std::fs::read_to_string(path).map_err(|source| DesignError::Io {
+pub fn read_shard_file<R: DeserializeOwned>(path: &Path) -> Result<ShardFile<R>, SweepError> {
+    let text = std::fs::read_to_string(path).map_err(|source| SweepError::Io {
         path: path.to_path_buf(),
         source,
     })?;
     let file: ShardFile<R> = serde_json::from_str(&text).map_err(|e| json_error(path, &e))?;
     if file.format != SHARD_FORMAT {
-        return Err(DesignError::Json {
+        return Err(SweepError::Json {
             path: path.to_path_buf(),
             message: format!(
                 "format `{}` is not `{SHARD_FORMAT}`",
@@ -447,15 +494,15 @@ pub fn read_shard_file<R: DeserializeOwned>(path: &Path) -> Result<ShardFile<R>,
 
 /// Runs every task of `sweep` in this process (in parallel, collected in task order): the
 /// results a 1/1 shard would write.
-pub fn run_all<S: Sweep>(sweep: &S) -> Result<Vec<S::Output>, DesignError> {
+pub fn run_all<S: Sweep>(sweep: &S) -> Result<Vec<S::Output>, SweepError> {
     run_tasks(sweep, &(0..sweep.task_count()).collect::<Vec<_>>())
 }
 
-fn run_tasks<S: Sweep>(sweep: &S, tasks: &[u64]) -> Result<Vec<S::Output>, DesignError> {
-    let results: Vec<Result<S::Output, DesignError>> = tasks
+fn run_tasks<S: Sweep>(sweep: &S, tasks: &[u64]) -> Result<Vec<S::Output>, SweepError> {
+    let results: Vec<Result<S::Output, SweepError>> = tasks
         .par_iter()
         .map(|&t| {
-            sweep.run_task(t).map_err(|e| DesignError::TaskFailed {
+            sweep.run_task(t).map_err(|e| SweepError::TaskFailed {
                 task: t,
                 source: Box::new(e),
             })
@@ -472,14 +519,14 @@ pub fn run_shard<S: Sweep>(
     sweep: &S,
     shard: Shard,
     dir: &Path,
-) -> Result<ShardOutcome, DesignError> {
+) -> Result<ShardOutcome, SweepError> {
     let hash = config_hash(sweep.config())?;
     let path = dir.join(shard.file_name());
     let task_count = sweep.task_count();
     if path.exists() {
         let existing: ShardFile<serde_json::Value> = read_shard_file(&path)?;
         if existing.config_hash != hash {
-            return Err(DesignError::ConfigHashMismatch {
+            return Err(SweepError::ConfigHashMismatch {
                 file: path,
                 expected: hash.to_string(),
                 found: existing.config_hash.to_string(),
@@ -497,7 +544,7 @@ pub fn run_shard<S: Sweep>(
         {
             return Ok(ShardOutcome::Skipped { path });
         }
-        return Err(DesignError::InconsistentShards {
+        return Err(SweepError::InconsistentShards {
             file: path.clone(),
             reference: PathBuf::from("<the running sweep>"),
             what: "kind / shard / task list",
@@ -567,14 +614,14 @@ pub struct Merged<R> {
 }
 
 /// The shard files (`shard-*.json`) of a folder, sorted by name.
-pub fn shard_files(dir: &Path) -> Result<Vec<PathBuf>, DesignError> {
-    let entries = std::fs::read_dir(dir).map_err(|source| DesignError::Io {
+pub fn shard_files(dir: &Path) -> Result<Vec<PathBuf>, SweepError> {
+    let entries = std::fs::read_dir(dir).map_err(|source| SweepError::Io {
         path: dir.to_path_buf(),
         source,
     })?;
     let mut files = Vec::new();
     for e in entries {
-        let e = e.map_err(|source| DesignError::Io {
+        let e = e.map_err(|source| SweepError::Io {
             path: dir.to_path_buf(),
             source,
         })?;
@@ -591,7 +638,7 @@ pub fn shard_files(dir: &Path) -> Result<Vec<PathBuf>, DesignError> {
 pub fn merge_dir<R: DeserializeOwned>(
     dir: &Path,
     expected_hash: Option<ConfigHash>,
-) -> Result<Merged<R>, DesignError> {
+) -> Result<Merged<R>, SweepError> {
     merge(&shard_files(dir)?, expected_hash)
 }
 
@@ -605,9 +652,9 @@ fn listed(ids: &[u64]) -> Vec<u64> {
 pub fn merge<R: DeserializeOwned>(
     files: &[PathBuf],
     expected_hash: Option<ConfigHash>,
-) -> Result<Merged<R>, DesignError> {
+) -> Result<Merged<R>, SweepError> {
     let Some(first_path) = files.first() else {
-        return Err(DesignError::Empty {
+        return Err(SweepError::Empty {
             what: "shard files",
         });
     };
@@ -627,7 +674,7 @@ pub fn merge<R: DeserializeOwned>(
         if let (Some((kind_path, kind)), Some(found)) = (&kind, &f.kind)
             && found != kind
         {
-            return Err(DesignError::InconsistentShards {
+            return Err(SweepError::InconsistentShards {
                 file: path.clone(),
                 reference: kind_path.clone(),
                 what: "kind",
@@ -636,7 +683,7 @@ pub fn merge<R: DeserializeOwned>(
             });
         }
         if f.config_hash != hash {
-            return Err(DesignError::ConfigHashMismatch {
+            return Err(SweepError::ConfigHashMismatch {
                 file: path.clone(),
                 expected: hash.to_string(),
                 found: f.config_hash.to_string(),
@@ -648,7 +695,7 @@ pub fn merge<R: DeserializeOwned>(
             ("shard count", shard_count, f.shard.count),
         ] {
             if expected != found {
-                return Err(DesignError::InconsistentShards {
+                return Err(SweepError::InconsistentShards {
                     file: path.clone(),
                     reference: first_path.clone(),
                     what,
@@ -662,7 +709,7 @@ pub fn merge<R: DeserializeOwned>(
             .iter()
             .find(|r| r.task >= task_count || !f.shard.selects(r.task))
         {
-            return Err(DesignError::TaskNotInShard {
+            return Err(SweepError::TaskNotInShard {
                 file: path.clone(),
                 task: r.task,
                 shard: f.shard.to_string(),
@@ -689,7 +736,7 @@ pub fn merge<R: DeserializeOwned>(
             .collect();
         involved.sort_unstable();
         involved.dedup();
-        return Err(DesignError::DuplicateTasks {
+        return Err(SweepError::DuplicateTasks {
             tasks: listed(&duplicates),
             files: involved.into_iter().map(|k| shards[k].0.clone()).collect(),
         });
@@ -719,7 +766,7 @@ pub fn merge<R: DeserializeOwned>(
             .collect();
         expected_files.sort();
         expected_files.dedup();
-        return Err(DesignError::MissingTasks {
+        return Err(SweepError::MissingTasks {
             count: missing.len() as u64,
             tasks: listed(&missing),
             files: expected_files,
@@ -759,6 +806,7 @@ mod tests {
         const KIND: &'static str = "squares";
         type Config = u64;
         type Output = u64;
+        type Error = std::convert::Infallible;
         fn config(&self) -> &u64 {
             &self.0
         }
@@ -768,7 +816,7 @@ mod tests {
         fn task_count(&self) -> u64 {
             self.0
         }
-        fn run_task(&self, task: u64) -> Result<u64, DesignError> {
+        fn run_task(&self, task: u64) -> Result<u64, Self::Error> {
             Ok(task * task)
         }
     }
