@@ -309,14 +309,11 @@ mod tests {
     /// The build for this CPU's widest vector unit gives the baseline build's bits.
     #[test]
     fn wide_build_matches_the_baseline_bit_for_bit() {
-        for desc in [defaults::dissertation_7dof(), defaults::hyper_chain(10)] {
-            let model = Model::from_description(&desc).unwrap();
+        for model in crate::test_support::robots() {
             let mut data = Data::new(&model);
             let n = model.nq();
             for k in 0..16 {
-                let x = |c: f64| -> Vec<f64> {
-                    (0..n).map(|i| (c * (i + 7 * k) as f64).sin()).collect()
-                };
+                let x = |c| crate::test_support::wave(n, c, k);
                 let (q, qd, tau) = (x(1.3), x(0.7), x(2.9));
                 aba_passes(&model, &mut data, &q, &qd, &tau).unwrap();
                 let wide = data.qdd.clone();

@@ -295,14 +295,11 @@ mod tests {
                 assert_eq!(a.to_bits(), b.to_bits(), "{what} entry {i}: {a} vs {b}");
             }
         }
-        for desc in [defaults::dissertation_7dof(), defaults::hyper_chain(10)] {
-            let model = Model::from_description(&desc).unwrap();
+        for model in crate::test_support::robots() {
             let n = model.nq();
             let mut data = Data::new(&model);
             for k in 0..8 {
-                let x = |c: f64| -> Vec<f64> {
-                    (0..n).map(|i| (c * (i + 5 * k) as f64).sin()).collect()
-                };
+                let x = |c| crate::test_support::wave(n, c, k);
                 let (q, qd, a) = (x(0.7), x(1.3), x(2.1));
                 rnea_derivative_passes(&model, &mut data, &q, &qd, &a);
                 let wide = (

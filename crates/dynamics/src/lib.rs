@@ -14,6 +14,8 @@ mod motion;
 pub mod perturb;
 pub mod rnea;
 pub mod static_torque;
+#[cfg(test)]
+mod test_support;
 
 pub use aba::aba;
 pub use coriolis::coriolis_matrix;

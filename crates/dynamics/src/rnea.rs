@@ -310,14 +310,11 @@ mod tests {
             glam::DVec3::new(0.3, -1.2, 2.0),
             glam::DVec3::new(0.05, 0.1, -0.2),
         );
-        for desc in [defaults::dissertation_7dof(), defaults::hyper_chain(10)] {
-            let model = Model::from_description(&desc).unwrap();
+        for model in crate::test_support::robots() {
             let mut data = Data::new(&model);
             let n = model.nq();
             for k in 0..16 {
-                let x = |c: f64| -> Vec<f64> {
-                    (0..n).map(|i| (c * (i + 7 * k) as f64).sin()).collect()
-                };
+                let x = |c| crate::test_support::wave(n, c, k);
                 let (q, qd, qdd) = (x(1.3), x(0.7), x(2.9));
                 let a0 = base_acceleration(&model, k % 2 == 0);
                 let tool = (k % 3 == 0).then_some(&wrench);
