@@ -6,6 +6,7 @@ pub mod disturbance;
 pub mod e8;
 pub mod error;
 pub mod guard;
+pub mod linearisation;
 pub mod metrics;
 pub mod mission;
 pub mod monte_carlo;
@@ -19,6 +20,7 @@ pub use closed_loop::{
 pub use disturbance::{CaseStudyDisturbance, Disturbance, NoDisturbance, SingleLinkDisturbance};
 pub use error::SimError;
 pub use guard::{Divergence, DivergenceGuard, preflight_step_check};
+pub use linearisation::StepLinearisation;
 pub use mission::{
     Mission, MissionEvent, MissionFile, MissionObserver, MissionRun, MissionStep, NoObserver,
     StepRecorder, Verdict, load_mission_file, run_mission,

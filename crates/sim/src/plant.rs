@@ -155,6 +155,27 @@ impl<'m> Plant<'m> {
         Ok(())
     }
 
+    /// The linearisation x⁺ ≈ A x + B τ of the step [`Plant::step`] would take now (same
+    /// integrator, h and held τ), about the current state, into `out` (see
+    /// [`StepLinearisation`](crate::StepLinearisation)). The state is left as it is.
+    pub fn linearise_step(
+        &mut self,
+        integrator: Integrator,
+        h: f64,
+        tau: &[f64],
+        out: &mut crate::StepLinearisation,
+    ) -> Result<(), SimError> {
+        out.compute(
+            self.model,
+            &mut self.data,
+            integrator,
+            h,
+            &self.state.q,
+            &self.state.qd,
+            tau,
+        )
+    }
+
     fn rk4(&mut self, h: f64, tau: &[f64]) -> Result<(), SimError> {
         let n = self.model.nq();
         let offsets = [0.0, 0.5 * h, 0.5 * h, h];
