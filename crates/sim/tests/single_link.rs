@@ -3,21 +3,27 @@
 
 use modex_control::{Smc, SmcParams};
 use modex_dynamics::perturb::{ParameterFactors, perturbed_model};
-use modex_kinematics::module::defaults;
 use modex_kinematics::{Model, RobotDescription};
 use modex_sim::{CosineReference, LoopOptions, Plant, SingleLinkDisturbance, run_closed_loop};
 
 fn e8_description() -> RobotDescription {
-    RobotDescription {
-        name: "single-link".into(),
-        base_translation: [0.0; 3],
-        base_rpy: [0.0; 3],
-        gravity: [0.0, 0.0, -9.81],
-        modules: vec![defaults::extendable3(
-            [0.09, 0.09, 0.10],
-            [0.35, 0.30, 0.30],
-        )],
-    }
+    modex_sim::e8::description()
+}
+
+/// The E8 module is written twice — `e8::description()` (what the reproduction builds) and
+/// `fixtures/robots/single-link-3dof.toml` (what users and the other crates' tests load): the
+/// two must be the same robot.
+#[test]
+fn the_e8_description_is_the_single_link_fixture() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures/robots/single-link-3dof.toml");
+    let file = modex_kinematics::robot_file::load_robot_file(&path).expect("the fixture loads");
+    let (a, b) = (e8_description(), file.description);
+    assert_eq!(a.modules, b.modules);
+    assert_eq!(
+        (a.gravity, a.base_translation, a.base_rpy),
+        (b.gravity, b.base_translation, b.base_rpy)
+    );
 }
 
 #[test]
