@@ -48,10 +48,9 @@ pub fn controller_params(label: &str) -> Result<ControllerParams, SimError> {
         "belbic-smc-law-a" => ControllerParams::BelbicSmcLawA(BelbicSmcLawAParams::e8()),
         "belbic-smc-law-b" => ControllerParams::BelbicSmcLawB(BelbicSmcLawBParams::e8()),
         other => {
-            return Err(SimError::InvalidParameter {
-                field: format!("controller \"{other}\""),
-                value: f64::NAN,
-                allowed: "smc-sign, smc-boundary-layer, belbic-smc-law-a, belbic-smc-law-b",
+            return Err(SimError::UnknownController {
+                label: other.to_string(),
+                known: CONTROLLERS.iter().map(|c| (*c).to_string()).collect(),
             });
         }
     })

@@ -43,6 +43,23 @@ pub enum SimError {
     /// The redundancy resolver rejected an input.
     #[error(transparent)]
     Redundancy(#[from] modex_redundancy::RedundancyError),
+    /// A controller label that names no controller.
+    #[error("controller `{label}` is unknown; known: {}", known.join(", "))]
+    UnknownController {
+        /// The label as given.
+        label: String,
+        /// The labels that exist.
+        known: Vec<String>,
+    },
+    /// A controller's parameters were rejected when building it.
+    #[error("controller `{label}`: {source}")]
+    InvalidController {
+        /// The controller's label.
+        label: String,
+        /// Why its parameters were rejected.
+        #[source]
+        source: modex_control::ControlError,
+    },
     /// A mission cannot be set up as described.
     #[error("mission `{field}`: {problem}")]
     InvalidMission {

@@ -97,10 +97,9 @@ impl SingleLinkMonteCarlo {
         let nominal = Model::from_description(&e8::description())?;
         for (label, p) in &config.controllers {
             p.build(&nominal)
-                .map_err(|e| crate::SimError::InvalidParameter {
-                    field: format!("controllers[{label}]: {e}"),
-                    value: f64::NAN,
-                    allowed: "valid controller parameters",
+                .map_err(|source| crate::SimError::InvalidController {
+                    label: label.clone(),
+                    source,
                 })?;
         }
         Ok(Self { config, nominal })

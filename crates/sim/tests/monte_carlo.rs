@@ -55,3 +55,29 @@ fn a_task_count_beyond_u64_is_an_error_naming_draws() {
         .to_string();
     assert!(err.contains("draws"), "{err}");
 }
+
+#[test]
+fn an_unknown_label_or_bad_parameters_name_the_controller() {
+    let e = SingleLinkMonteCarloConfig::e8(&["smc-sign", "pid"], 3, 11).unwrap_err();
+    assert!(
+        matches!(&e, modex_sim::SimError::UnknownController { label, known }
+            if label == "pid" && known.len() == 4 && known.iter().any(|k| k == "belbic-smc-law-b")),
+        "{e:?}"
+    );
+    assert!(
+        e.to_string().contains("`pid`") && e.to_string().contains("smc-sign"),
+        "{e}"
+    );
+    let mut config = SingleLinkMonteCarloConfig::e8(&["smc-sign"], 3, 11).expect("labels");
+    if let modex_control::ControllerParams::Smc(p) = &mut config.controllers[0].1 {
+        p.switching_gain[1] = -1.0;
+    }
+    let Err(e) = SingleLinkMonteCarlo::new(config) else {
+        panic!("a negative gain is refused");
+    };
+    assert!(
+        matches!(&e, modex_sim::SimError::InvalidController { label, .. } if label == "smc-sign"),
+        "{e:?}"
+    );
+    assert!(e.to_string().contains("switching_gain"), "{e}");
+}
