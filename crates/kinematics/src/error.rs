@@ -1,4 +1,7 @@
-//! The error type of modex-kinematics.
+//! The error type of modex-kinematics, and the located error of every text file modex reads
+//! (robot files here, scenario and mission files in the crates above).
+
+use std::ops::Range;
 
 /// Everything that can go wrong in modex-kinematics. Every variant names what was wrong, the
 /// value and what is allowed.
@@ -47,7 +50,7 @@ pub enum KinematicsError {
     },
     /// A robot file could not be read or is invalid.
     #[error(transparent)]
-    RobotFile(#[from] Box<crate::robot_file::RobotFileError>),
+    RobotFile(#[from] Box<RobotFileError>),
     /// A mesh or point cloud file could not be read or is malformed.
     #[error(transparent)]
     SceneFile(#[from] Box<crate::scene_data::SceneFileError>),
@@ -65,4 +68,72 @@ pub enum KinematicsError {
         /// What is wrong.
         problem: String,
     },
+}
+
+/// An input file that could not be read, parsed or validated, located to the line and column
+/// of the offending key or value: robot files ([`RobotFileError`]), scenario and mission files
+/// (`modex_planner::ScenarioFileError`) alike.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{file}:{line}:{column}: {}", self.detail())]
+pub struct LocatedError {
+    /// The file (as given).
+    pub file: String,
+    /// 1-based line of the offending key or value (0 when unknown).
+    pub line: usize,
+    /// 1-based column.
+    pub column: usize,
+    /// Dotted path of the offending key, e.g. `modules[1].pitch.mass` (empty for syntax
+    /// errors).
+    pub key: String,
+    /// The offending value as written, when there is one.
+    pub value: String,
+    /// What is wrong and what is allowed.
+    pub problem: String,
+}
+
+/// A robot file that could not be read, parsed or validated.
+pub type RobotFileError = LocatedError;
+
+impl LocatedError {
+    /// An error at byte range `span` of `text` (the file named `file`).
+    #[must_use]
+    pub fn at(
+        file: &str,
+        text: &str,
+        span: &Range<usize>,
+        key: impl Into<String>,
+        value: impl Into<String>,
+        problem: impl Into<String>,
+    ) -> Box<Self> {
+        let (line, column) = line_column(text, span.start);
+        Box::new(Self {
+            file: file.into(),
+            line,
+            column,
+            key: key.into(),
+            value: value.into(),
+            problem: problem.into(),
+        })
+    }
+
+    fn detail(&self) -> String {
+        match (self.key.is_empty(), self.value.is_empty()) {
+            (true, _) => self.problem.clone(),
+            (false, true) => format!("`{}`: {}", self.key, self.problem),
+            (false, false) => format!("`{}` = {}: {}", self.key, self.value, self.problem),
+        }
+    }
+}
+
+/// The 1-based (line, column) of byte `offset` in `text` (columns count characters; an offset
+/// past the end is the end).
+#[must_use]
+pub fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before
+        .rfind('\n')
+        .map_or(before.chars().count(), |i| before[i + 1..].chars().count())
+        + 1;
+    (line, column)
 }

@@ -24,7 +24,8 @@
 //! CoM; default a uniform cuboid of the cross-section). `serpentine2` has `pitch` and `yaw`,
 //! `rigid1` has `axis` ("x" | "y" | "z") and `joint`, `end_effector` has `joint`.
 
-use crate::error::KinematicsError;
+pub use crate::error::RobotFileError;
+use crate::error::{KinematicsError, line_column};
 use crate::module::{
     Axis, EndEffector, Extendable3, InertiaTensor, JointBody, Module, Rigid1, RobotDescription,
     Serpentine2,
@@ -36,34 +37,6 @@ use std::fmt::Write as _;
 use std::ops::Range;
 use std::path::Path;
 use toml::Spanned;
-
-/// A robot file that could not be read, parsed or validated.
-#[derive(Clone, Debug, PartialEq, thiserror::Error)]
-#[error("{file}:{line}:{column}: {}", self.detail())]
-pub struct RobotFileError {
-    /// The file (as given).
-    pub file: String,
-    /// 1-based line of the offending key or value (0 when unknown).
-    pub line: usize,
-    /// 1-based column.
-    pub column: usize,
-    /// Dotted path of the offending key, e.g. `modules[1].pitch.mass` (empty for syntax errors).
-    pub key: String,
-    /// The offending value as written, when there is one.
-    pub value: String,
-    /// What is wrong and what is allowed.
-    pub problem: String,
-}
-
-impl RobotFileError {
-    fn detail(&self) -> String {
-        match (self.key.is_empty(), self.value.is_empty()) {
-            (true, _) => self.problem.clone(),
-            (false, true) => format!("`{}`: {}", self.key, self.problem),
-            (false, false) => format!("`{}` = {}: {}", self.key, self.value, self.problem),
-        }
-    }
-}
 
 /// A warning about a plausible-but-suspicious value, located in the file.
 #[derive(Clone, Debug, PartialEq)]
@@ -157,24 +130,9 @@ struct FileInertia {
     iyz: f64,
 }
 
-/// Maps byte offsets to 1-based (line, column).
-struct Lines<'a>(&'a str);
-
-impl Lines<'_> {
-    fn at(&self, offset: usize) -> (usize, usize) {
-        let before = &self.0[..offset.min(self.0.len())];
-        let line = before.matches('\n').count() + 1;
-        let column = before
-            .rfind('\n')
-            .map_or(before.chars().count(), |i| before[i + 1..].chars().count())
-            + 1;
-        (line, column)
-    }
-}
-
 struct Ctx<'a> {
     file: &'a str,
-    lines: Lines<'a>,
+    text: &'a str,
     spans: HashMap<String, Range<usize>>,
 }
 
@@ -186,15 +144,7 @@ impl Ctx<'_> {
         value: impl Into<String>,
         problem: impl Into<String>,
     ) -> Box<RobotFileError> {
-        let (line, column) = self.lines.at(span.start);
-        Box::new(RobotFileError {
-            file: self.file.into(),
-            line,
-            column,
-            key: key.into(),
-            value: value.into(),
-            problem: problem.into(),
-        })
+        RobotFileError::at(self.file, self.text, &span, key, value, problem)
     }
 
     /// The span recorded for `key`, or for its longest recorded prefix.
@@ -378,7 +328,7 @@ fn module(
 pub fn parse_robot_str(text: &str, file: &str) -> Result<LoadedRobot, Box<RobotFileError>> {
     let mut ctx = Ctx {
         file,
-        lines: Lines(text),
+        text,
         spans: HashMap::new(),
     };
     let raw: FileRobot = toml::from_str(text).map_err(|e| {
@@ -450,7 +400,7 @@ pub fn parse_robot_str(text: &str, file: &str) -> Result<LoadedRobot, Box<RobotF
     let warnings = warnings
         .into_iter()
         .map(|w| {
-            let (line, _) = ctx.lines.at(ctx.span_of(&w.key).start);
+            let (line, _) = line_column(ctx.text, ctx.span_of(&w.key).start);
             RobotFileWarning {
                 file: file.into(),
                 line,

@@ -1,7 +1,10 @@
 //! The error type of modex-planner.
 
-use crate::scenario::ScenarioFileError;
 use modex_kinematics::KinematicsError;
+
+/// A scenario (or mission) file that could not be read, parsed or validated: the located error
+/// of every modex input file (`modex_kinematics::error::LocatedError`).
+pub type ScenarioFileError = modex_kinematics::error::LocatedError;
 
 /// Everything that can go wrong in modex-planner. Every variant names what was wrong, the value
 /// and what is allowed. Not reaching the goal is not an error: planners return a report with a

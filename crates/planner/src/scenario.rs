@@ -93,48 +93,7 @@ use std::ops::Range;
 use std::path::{Path, PathBuf};
 use toml::Spanned;
 
-/// A scenario file that could not be read, parsed or validated.
-#[derive(Clone, Debug, PartialEq, thiserror::Error)]
-#[error("{file}:{line}:{column}: {}", self.detail())]
-pub struct ScenarioFileError {
-    /// The file (as given).
-    pub file: String,
-    /// 1-based line of the offending key or value (0 when unknown).
-    pub line: usize,
-    /// 1-based column.
-    pub column: usize,
-    /// Dotted path of the offending key, e.g. `obstacles[1].radius_mm` (empty for syntax
-    /// errors).
-    pub key: String,
-    /// The offending value as written, when there is one.
-    pub value: String,
-    /// What is wrong and what is allowed.
-    pub problem: String,
-}
-
-impl ScenarioFileError {
-    /// An error at byte range `span` of `text` (the file named `file`), for crates that
-    /// validate sections of a scenario file this crate only parses (the mission loop's).
-    #[must_use]
-    pub fn at(
-        file: &str,
-        text: &str,
-        span: &Range<usize>,
-        key: impl Into<String>,
-        value: impl Into<String>,
-        problem: impl Into<String>,
-    ) -> Box<Self> {
-        Ctx { file, text }.error(span, key, value, problem)
-    }
-
-    fn detail(&self) -> String {
-        match (self.key.is_empty(), self.value.is_empty()) {
-            (true, _) => self.problem.clone(),
-            (false, true) => format!("`{}`: {}", self.key, self.problem),
-            (false, false) => format!("`{}` = {}: {}", self.key, self.value, self.problem),
-        }
-    }
-}
+pub use crate::error::ScenarioFileError;
 
 /// A start or goal: the tool pose the tool-point planner uses and, when given, the joint
 /// configuration joint-space planners use.
@@ -361,16 +320,6 @@ struct Ctx<'a> {
 type Located = Box<ScenarioFileError>;
 
 impl Ctx<'_> {
-    fn at(&self, span: &Range<usize>) -> (usize, usize) {
-        let before = &self.text[..span.start.min(self.text.len())];
-        let line = before.matches('\n').count() + 1;
-        let column = before
-            .rfind('\n')
-            .map_or(before.chars().count(), |i| before[i + 1..].chars().count())
-            + 1;
-        (line, column)
-    }
-
     fn error(
         &self,
         span: &Range<usize>,
@@ -378,15 +327,7 @@ impl Ctx<'_> {
         value: impl Into<String>,
         problem: impl Into<String>,
     ) -> Located {
-        let (line, column) = self.at(span);
-        Box::new(ScenarioFileError {
-            file: self.file.into(),
-            line,
-            column,
-            key: key.into(),
-            value: value.into(),
-            problem: problem.into(),
-        })
+        ScenarioFileError::at(self.file, self.text, span, key, value, problem)
     }
 
     /// A finite number in (lo, hi] or [lo, hi] (`inclusive_low`), else an error naming it.
