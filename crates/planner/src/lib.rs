@@ -3,6 +3,7 @@
 pub mod apf;
 pub mod error;
 pub mod metrics;
+pub mod options;
 pub mod potential;
 pub mod reference;
 pub mod replan;
@@ -11,10 +12,9 @@ pub mod scenario;
 pub mod sensing;
 pub mod world;
 
-pub use apf::{
-    PathSample, Plan, PlanReport, PlanStatus, PlannerOptions, PlannerState, plan, plan_into, step,
-};
+pub use apf::{PathSample, Plan, PlanReport, PlanStatus, PlannerState, plan, plan_into, step};
 pub use error::PlannerError;
+pub use options::PlannerOptions;
 pub use potential::{FieldEvaluation, PotentialField};
 pub use reference::{Reference, ReferenceSample, TimingOptions, reference_of};
 pub use replan::{Replanner, SenseOutcome};

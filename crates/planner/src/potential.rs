@@ -5,8 +5,8 @@
 //! All quantities are SI: positions in m, the "forces" are commanded tool velocities in m/s
 //! (SPEC Q18), so k_att is in s⁻¹ and η in m⁴/s.
 
-use crate::apf::PlannerOptions;
 use crate::error::PlannerError;
+use crate::options::PlannerOptions;
 use glam::{DMat3, DVec3};
 use modex_kinematics::Obstacle;
 

@@ -3,8 +3,9 @@
 //! obstacle, the tool-point plan and its timed reference are recomputed from the reference
 //! state at that time, with everything known so far.
 
-use crate::apf::{Plan, PlannerOptions, plan_into};
+use crate::apf::{Plan, plan_into};
 use crate::error::PlannerError;
+use crate::options::PlannerOptions;
 use crate::potential::PotentialField;
 use crate::reference::{Reference, TimingOptions, reference_of};
 use crate::sensing::{KnownObstacles, RangeSensors};

@@ -71,8 +71,9 @@
 //! [`parse_mission_str`] (their schema is that crate's; this parser keeps their spans).
 //! [`parse_scenario_str`] reads the scenario part only.
 
-use crate::apf::{Plan, PlannerOptions, plan};
+use crate::apf::{Plan, plan};
 use crate::error::PlannerError;
+use crate::options::PlannerOptions;
 use crate::potential::PotentialField;
 use crate::sensing::RangeSensors;
 use crate::world::{ActsOn, World};
