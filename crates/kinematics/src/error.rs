@@ -2,6 +2,7 @@
 //! (robot files here, scenario and mission files in the crates above).
 
 use std::ops::Range;
+use std::path::{Path, PathBuf};
 
 /// Everything that can go wrong in modex-kinematics. Every variant names what was wrong, the
 /// value and what is allowed.
@@ -53,7 +54,7 @@ pub enum KinematicsError {
     RobotFile(#[from] Box<RobotFileError>),
     /// A mesh or point cloud file could not be read or is malformed.
     #[error(transparent)]
-    SceneFile(#[from] Box<crate::scene_data::SceneFileError>),
+    SceneFile(#[from] Box<SceneFileError>),
     /// A scene description is invalid.
     #[error("obstacle `{name}`: {problem}")]
     InvalidObstacle {
@@ -136,4 +137,59 @@ pub fn line_column(text: &str, offset: usize) -> (usize, usize) {
         .map_or(before.chars().count(), |i| before[i + 1..].chars().count())
         + 1;
     (line, column)
+}
+
+/// A malformed or unreadable scene data file, with where in it the problem is.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{}", self.located())]
+pub struct SceneFileError {
+    /// The file.
+    pub file: PathBuf,
+    /// 1-based line of a text file; 0 for binary data or a problem of the whole file.
+    pub line: usize,
+    /// Byte offset of the problem in binary data, when known.
+    pub byte_offset: Option<u64>,
+    /// 0-based index of the offending triangle, face, vertex or point, when known.
+    pub item: Option<usize>,
+    /// What is wrong and what is allowed.
+    pub problem: String,
+}
+
+impl SceneFileError {
+    /// An error at `line` (0: no line) of `file`.
+    pub(crate) fn at(file: &Path, line: usize, problem: impl Into<String>) -> Self {
+        Self {
+            file: file.to_path_buf(),
+            line,
+            byte_offset: None,
+            item: None,
+            problem: problem.into(),
+        }
+    }
+
+    /// The same error with a byte offset.
+    pub(crate) fn byte(mut self, offset: u64) -> Self {
+        self.byte_offset = Some(offset);
+        self
+    }
+
+    /// The same error with an item index.
+    pub(crate) fn item(mut self, index: usize) -> Self {
+        self.item = Some(index);
+        self
+    }
+
+    fn located(&self) -> String {
+        let mut s = self.file.display().to_string();
+        if self.line > 0 {
+            s += &format!(":{}", self.line);
+        }
+        if let Some(b) = self.byte_offset {
+            s += &format!(": byte {b}");
+        }
+        if let Some(i) = self.item {
+            s += &format!(": item {i}");
+        }
+        s + ": " + &self.problem
+    }
 }

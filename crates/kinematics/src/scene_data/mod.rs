@@ -24,10 +24,11 @@ pub use obstacles::{
     DecompositionParams, MeshRepresentation, cloud_obstacles, mesh_obstacles, voxel_ball_centres,
 };
 
+pub use crate::error::SceneFileError;
 use crate::scene::{MAX_MESH_TRIANGLES, triangle_has_area};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// The most points a cloud may have (and triangles a mesh, [`MAX_MESH_TRIANGLES`]).
 pub const MAX_CLOUD_POINTS: usize = 10_000_000;
@@ -64,61 +65,6 @@ impl LengthUnit {
             Self::Metre => x,
             Self::Millimetre => x * 1000.0,
         }
-    }
-}
-
-/// A malformed or unreadable scene data file, with where in it the problem is.
-#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-#[error("{}", self.located())]
-pub struct SceneFileError {
-    /// The file.
-    pub file: PathBuf,
-    /// 1-based line of a text file; 0 for binary data or a problem of the whole file.
-    pub line: usize,
-    /// Byte offset of the problem in binary data, when known.
-    pub byte_offset: Option<u64>,
-    /// 0-based index of the offending triangle, face, vertex or point, when known.
-    pub item: Option<usize>,
-    /// What is wrong and what is allowed.
-    pub problem: String,
-}
-
-impl SceneFileError {
-    /// An error at `line` (0: no line) of `file`.
-    pub(crate) fn at(file: &Path, line: usize, problem: impl Into<String>) -> Self {
-        Self {
-            file: file.to_path_buf(),
-            line,
-            byte_offset: None,
-            item: None,
-            problem: problem.into(),
-        }
-    }
-
-    /// The same error with a byte offset.
-    pub(crate) fn byte(mut self, offset: u64) -> Self {
-        self.byte_offset = Some(offset);
-        self
-    }
-
-    /// The same error with an item index.
-    pub(crate) fn item(mut self, index: usize) -> Self {
-        self.item = Some(index);
-        self
-    }
-
-    fn located(&self) -> String {
-        let mut s = self.file.display().to_string();
-        if self.line > 0 {
-            s += &format!(":{}", self.line);
-        }
-        if let Some(b) = self.byte_offset {
-            s += &format!(": byte {b}");
-        }
-        if let Some(i) = self.item {
-            s += &format!(": item {i}");
-        }
-        s + ": " + &self.problem
     }
 }
 
