@@ -152,7 +152,11 @@ pub struct LinkCapsule {
 }
 
 /// The immutable description of a serial modular robot.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+///
+/// Serialisable (for reports) but deliberately not `Deserialize`: a model is only ever built
+/// by [`Model::from_description`], which validates the description and derives the caches
+/// (home frames, screws, capsules) from it; read a `RobotDescription` or a robot file instead.
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Model {
     /// Robot name.
     pub name: String,
