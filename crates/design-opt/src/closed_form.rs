@@ -11,7 +11,7 @@
 //! | 4 | 11.5πL₃²L₀ − 19.5πL₃³k | 0.5[2L₃M₃ + (M₁+M₂)(4.5L₁ + 4.5L₂ + 6L₃)] Γ_T |
 //!
 //! The formulas are the paper's; they are not derived from a physical model (SPEC D2.31), and
-//! [`crate::numeric`] computes the physical counterparts.
+//! the `numeric` module computes the physical counterparts.
 
 use crate::error::{DesignError, check_positive};
 use crate::units::{Torque, Volume};

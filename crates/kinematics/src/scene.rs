@@ -5,7 +5,7 @@
 //! in opposite directions) is a solid: parry's pseudo-normals tell inside from outside, and
 //! distances are signed. An open mesh (a terrain scan, a single wall) has no inside: its
 //! distances are unsigned, and a link crossing it is at axis distance 0. Loaders and obstacle
-//! builders for meshes and point clouds are in [`crate::scene_data`].
+//! builders for meshes and point clouds are in the `scene_data` module.
 
 use crate::error::KinematicsError;
 use crate::fk::body_point;

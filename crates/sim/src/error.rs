@@ -4,7 +4,7 @@ use modex_dynamics::DynamicsError;
 use modex_kinematics::KinematicsError;
 
 /// What can go wrong setting up or running a simulation. A run that diverges is not an error
-/// of the caller: it is reported through [`crate::guard::Divergence`].
+/// of the caller: it is reported through `guard::Divergence`.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum SimError {
