@@ -1,12 +1,14 @@
 //! One control step on the dissertation's 7-DOF robot, nominal-model terms included: SMC with
-//! the sign switch and BELBIC-SMC Law B (E9 gains), next to the bare RNEA pass both contain.
+//! the sign switch, BELBIC-SMC Law B (E9 gains) and LQR tracking (its gain held, and re-solved
+//! at every sample: ABA derivatives + a 14-state Riccati equation), next to the bare RNEA pass
+//! they all contain.
 //! States are seeded (`ChaCha8Rng::seed_from_u64(0)`, one stream per state).
 
 // A benchmark may abort on a setup error; there is no caller to hand it to.
 #![allow(clippy::unwrap_used)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use modex_control::{BelbicSmcLawBParams, ControlInput, ControllerParams, SmcParams};
+use modex_control::{BelbicSmcLawBParams, ControlInput, ControllerParams, LqrParams, SmcParams};
 use modex_dynamics::{Data, rnea};
 use modex_kinematics::dissertation_7dof;
 use rand::{RngExt, SeedableRng};
@@ -49,13 +51,30 @@ fn bench(c: &mut Criterion) {
     let model = dissertation_7dof();
     let s = samples(&model);
     let mut g = c.benchmark_group("control_step_7dof");
-    for params in [
-        ControllerParams::Smc(SmcParams::e9()),
-        ControllerParams::BelbicSmcLawB(BelbicSmcLawBParams::e9()),
+    for (name, params) in [
+        ("smc-sign", ControllerParams::Smc(SmcParams::e9())),
+        (
+            "belbic-smc-law-b",
+            ControllerParams::BelbicSmcLawB(BelbicSmcLawBParams::e9()),
+        ),
+        (
+            "lqr-gain-held",
+            ControllerParams::Lqr(LqrParams {
+                gain_period: f64::MAX,
+                ..LqrParams::e9()
+            }),
+        ),
+        (
+            "lqr-gain-solved",
+            ControllerParams::Lqr(LqrParams {
+                gain_period: 0.0,
+                ..LqrParams::e9()
+            }),
+        ),
     ] {
         let mut controller = params.build(&model).unwrap();
         let mut k = 0;
-        g.bench_function(controller.law().id(), |b| {
+        g.bench_function(name, |b| {
             b.iter(|| {
                 k = (k + 1) % COUNT;
                 let [q, qd, q_d, qd_d, qdd_d] = &s.rows[k];

@@ -6,6 +6,7 @@ use crate::belbic_smc::{
 };
 use crate::computed_torque::{ComputedTorque, ComputedTorqueParams};
 use crate::error::ControlError;
+use crate::lqr::{Lqr, LqrParams, LqrState};
 use crate::smc::{Smc, SmcParams};
 use modex_kinematics::Model;
 use serde::{Deserialize, Serialize};
@@ -70,9 +71,11 @@ impl ControlInput<'_> {
 pub struct ControlOutput {
     /// Joint torques and forces τ = u (N·m or N).
     pub tau: Vec<f64>,
-    /// Equivalent control u_n = f₀ + M₀ q̈_r (eq. 57); computed-torque PD puts all of τ here.
+    /// Equivalent control u_n = f₀ + M₀ q̈_r (eq. 57); computed-torque PD puts all of τ here,
+    /// LQR its feed-forward f₀(q_d, q̇_d) + M₀(q_d) q̈_d.
     pub equivalent: Vec<f64>,
-    /// Switching term u_r = K_r sign(s) or K_r sat(s/Φ) (eq. 58); zero for the other laws.
+    /// Switching term u_r = K_r sign(s) or K_r sat(s/Φ) (eq. 58), or LQR's feedback K [e; ė];
+    /// zero for the other laws.
     pub robust: Vec<f64>,
     /// Emotional term u_p of BELBIC-SMC (eq. 68, Law A; §2.12, Law B); zero for the other laws.
     pub emotional: Vec<f64>,
@@ -152,6 +155,9 @@ pub enum ControlLaw {
     BelbicSmcLawA,
     /// BELBIC-SMC "Law B": the sign-consistent variant of SPEC §2.12 (a deviation).
     BelbicSmcLawB,
+    /// LQR tracking: computed-torque feed-forward + LQR feedback on the model linearised
+    /// about the reference.
+    Lqr,
 }
 
 impl ControlLaw {
@@ -164,6 +170,7 @@ impl ControlLaw {
             Self::SmcBoundaryLayer => "smc-boundary-layer",
             Self::BelbicSmcLawA => "belbic-smc-law-a",
             Self::BelbicSmcLawB => "belbic-smc-law-b",
+            Self::Lqr => "lqr",
         }
     }
 
@@ -179,6 +186,9 @@ impl ControlLaw {
             Self::BelbicSmcLawA => "BELBIC-SMC Law A: eqs. 65-69 literally (paper reproduction)",
             Self::BelbicSmcLawB => {
                 "BELBIC-SMC Law B: sign-consistent variant, SI = mu s, u_p = K_m I tanh(s/Phi) (SPEC 2.12, deviation)"
+            }
+            Self::Lqr => {
+                "LQR tracking, u = tau_ff + K [e; de] with K from the Riccati equation of the model linearised about the reference (not in the dissertation)"
             }
         }
     }
@@ -196,6 +206,8 @@ pub enum ControllerParams {
     BelbicSmcLawA(BelbicSmcLawAParams),
     /// BELBIC-SMC Law B (sign-consistent).
     BelbicSmcLawB(BelbicSmcLawBParams),
+    /// LQR tracking.
+    Lqr(LqrParams),
 }
 
 impl ControllerParams {
@@ -207,6 +219,7 @@ impl ControllerParams {
             Self::Smc(_) => "smc",
             Self::BelbicSmcLawA(_) => "belbic_smc_law_a",
             Self::BelbicSmcLawB(_) => "belbic_smc_law_b",
+            Self::Lqr(_) => "lqr",
         }
     }
 
@@ -217,6 +230,7 @@ impl ControllerParams {
             Self::Smc(p) => p.validate(dof),
             Self::BelbicSmcLawA(p) => p.validate(dof),
             Self::BelbicSmcLawB(p) => p.validate(dof),
+            Self::Lqr(p) => p.validate(dof),
         }
     }
 
@@ -227,6 +241,7 @@ impl ControllerParams {
             Self::Smc(p) => Box::new(Smc::new(nominal, p.clone())?),
             Self::BelbicSmcLawA(p) => Box::new(BelbicSmcLawA::new(nominal, p.clone())?),
             Self::BelbicSmcLawB(p) => Box::new(BelbicSmcLawB::new(nominal, p.clone())?),
+            Self::Lqr(p) => Box::new(Lqr::new(nominal, p.clone())?),
         })
     }
 }
@@ -252,6 +267,8 @@ pub enum ControllerState {
     BelbicSmcLawA(BelbicSmcState),
     /// BELBIC-SMC Law B: weights, integral and the previous sample's signals.
     BelbicSmcLawB(BelbicSmcState),
+    /// LQR tracking: the gain in use and its age.
+    Lqr(LqrState),
 }
 
 impl ControllerState {
@@ -263,6 +280,7 @@ impl ControllerState {
             Self::Smc { .. } => "smc",
             Self::BelbicSmcLawA(_) => "belbic_smc_law_a",
             Self::BelbicSmcLawB(_) => "belbic_smc_law_b",
+            Self::Lqr(_) => "lqr",
         }
     }
 }

@@ -70,6 +70,14 @@ pub enum ControlError {
         /// What is wrong.
         problem: String,
     },
+    /// The Riccati equation of an LQR gain has no stabilising solution, or its solver failed.
+    #[error("the LQR Riccati equation could not be solved after {iterations} iterations: {reason}")]
+    RiccatiFailed {
+        /// Why.
+        reason: &'static str,
+        /// Iterations of the sign-function solver taken.
+        iterations: usize,
+    },
     /// The nominal model terms could not be evaluated.
     #[error(transparent)]
     Dynamics(#[from] modex_dynamics::DynamicsError),

@@ -3,7 +3,7 @@
 
 use modex_control::{
     BelbicSmcLawAParams, BelbicSmcLawBParams, ComputedTorqueParams, ControlInput, ControllerParams,
-    CueErrorWeight, MonitorParams, ReachingMonitor, ReachingSample, SmcParams,
+    CueErrorWeight, LqrParams, MonitorParams, ReachingMonitor, ReachingSample, SmcParams,
 };
 use modex_kinematics::dissertation_7dof;
 use modex_lie::testing::{CountingAllocator, count_allocations as count};
@@ -25,6 +25,12 @@ fn control_steps_do_not_allocate() {
         ControllerParams::BelbicSmcLawA(BelbicSmcLawAParams::e9()),
         ControllerParams::BelbicSmcLawA(law_a),
         ControllerParams::BelbicSmcLawB(BelbicSmcLawBParams::e9()),
+        ControllerParams::Lqr(LqrParams::e9()),
+        // The gain solved (linearisation, Riccati equation) at every sample.
+        ControllerParams::Lqr(LqrParams {
+            gain_period: 0.0,
+            ..LqrParams::e9()
+        }),
     ];
     let q: Vec<f64> = (0..n).map(|i| 0.01 * i as f64).collect();
     let qd: Vec<f64> = (0..n).map(|i| 0.1 - 0.02 * i as f64).collect();

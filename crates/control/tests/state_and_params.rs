@@ -6,8 +6,8 @@ mod common;
 use common::*;
 use modex_control::{
     BelbicSmcLawAParams, BelbicSmcLawBParams, BelbicSmcState, ComputedTorqueParams, ControlError,
-    ControlInput, ControlLaw, Controller, ControllerParams, ControllerState, MonitorParams,
-    ReachingMonitor, SmcParams,
+    ControlInput, ControlLaw, Controller, ControllerParams, ControllerState, LqrParams,
+    MonitorParams, ReachingMonitor, SmcParams,
 };
 
 const H: f64 = 1e-5;
@@ -22,6 +22,10 @@ fn all_laws() -> Vec<ControllerParams> {
         ControllerParams::Smc(SmcParams::e8().with_boundary_layer(vec![0.05, 0.5, 0.5])),
         ControllerParams::BelbicSmcLawA(BelbicSmcLawAParams::e8()),
         ControllerParams::BelbicSmcLawB(BelbicSmcLawBParams::e8()),
+        ControllerParams::Lqr(LqrParams {
+            gain_period: 2e-4,
+            ..LqrParams::e8()
+        }),
     ]
 }
 
@@ -85,6 +89,10 @@ fn saved_state_continues_bit_identically() {
             assert!(s.integral.iter().any(|&x| x != 0.0));
             assert!(s.units.iter().any(|u| u.amygdala_gain != 0.0));
         }
+        if let ControllerState::Lqr(s) = &state_back {
+            assert_eq!(s.samples, 20_000);
+            assert_eq!(s.gain.len(), 18);
+        }
     }
 }
 
@@ -129,7 +137,8 @@ fn laws_are_labelled_and_not_mixed() {
             ControlLaw::SmcSign,
             ControlLaw::SmcBoundaryLayer,
             ControlLaw::BelbicSmcLawA,
-            ControlLaw::BelbicSmcLawB
+            ControlLaw::BelbicSmcLawB,
+            ControlLaw::Lqr
         ]
     );
     assert!(ControlLaw::BelbicSmcLawA.description().contains("Law A"));

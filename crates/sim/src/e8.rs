@@ -6,7 +6,9 @@ use crate::disturbance::SingleLinkDisturbance;
 use crate::error::SimError;
 use crate::plant::Plant;
 use crate::reference::CosineReference;
-use modex_control::{BelbicSmcLawAParams, BelbicSmcLawBParams, ControllerParams, SmcParams};
+use modex_control::{
+    BelbicSmcLawAParams, BelbicSmcLawBParams, ControllerParams, LqrParams, SmcParams,
+};
 use modex_kinematics::module::defaults;
 use modex_kinematics::{Model, RobotDescription};
 
@@ -15,11 +17,12 @@ pub const DURATION: f64 = 7.5;
 /// Reference period T_p (s).
 pub const PERIOD: f64 = 2.5;
 /// The controllers of the study, by label.
-pub const CONTROLLERS: [&str; 4] = [
+pub const CONTROLLERS: [&str; 5] = [
     "smc-sign",
     "smc-boundary-layer",
     "belbic-smc-law-a",
     "belbic-smc-law-b",
+    "lqr",
 ];
 
 /// The E8 module (SPEC §1.4): l = (90, 90, 100) mm, m = (0.35, 0.30, 0.30) kg, gravity −z.
@@ -47,6 +50,7 @@ pub fn controller_params(label: &str) -> Result<ControllerParams, SimError> {
         ),
         "belbic-smc-law-a" => ControllerParams::BelbicSmcLawA(BelbicSmcLawAParams::e8()),
         "belbic-smc-law-b" => ControllerParams::BelbicSmcLawB(BelbicSmcLawBParams::e8()),
+        "lqr" => ControllerParams::Lqr(LqrParams::e8()),
         other => {
             return Err(SimError::UnknownController {
                 label: other.to_string(),

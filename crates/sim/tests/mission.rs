@@ -39,10 +39,12 @@ fn scene_only(extra: &str) -> String {
 
 #[test]
 fn the_case_study_file_holds_the_e9_controllers_and_plants() {
-    use modex_control::{BelbicSmcLawAParams, BelbicSmcLawBParams, ControllerParams, SmcParams};
+    use modex_control::{
+        BelbicSmcLawAParams, BelbicSmcLawBParams, ControllerParams, LqrParams, SmcParams,
+    };
     use modex_sim::mission::{DisturbanceModel, Uncertainty};
     let f = mission_file(&case_study_text());
-    assert_eq!(f.missions.len(), 6, "3 controllers × 2 plants");
+    assert_eq!(f.missions.len(), 8, "4 controllers × 2 plants");
     let params: Vec<&ControllerParams> = f
         .missions
         .iter()
@@ -58,6 +60,7 @@ fn the_case_study_file_holds_the_e9_controllers_and_plants() {
         params[2],
         &ControllerParams::BelbicSmcLawA(BelbicSmcLawAParams::e9())
     );
+    assert_eq!(params[3], &ControllerParams::Lqr(LqrParams::e9()));
     let plants: Vec<_> = f.missions[..2]
         .iter()
         .map(|m| m.control.as_ref().unwrap().plant.clone())

@@ -61,7 +61,7 @@ fn an_unknown_label_or_bad_parameters_name_the_controller() {
     let e = SingleLinkMonteCarloConfig::e8(&["smc-sign", "pid"], 3, 11).unwrap_err();
     assert!(
         matches!(&e, modex_sim::SimError::UnknownController { label, known }
-            if label == "pid" && known.len() == 4 && known.iter().any(|k| k == "belbic-smc-law-b")),
+            if label == "pid" && known.len() == 5 && known.iter().any(|k| k == "lqr")),
         "{e:?}"
     );
     assert!(

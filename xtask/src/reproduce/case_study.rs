@@ -633,7 +633,7 @@ impl CaseStudy {
     /// `report.md`.
     fn report(&self) -> String {
         let mut md = format!(
-            "# E9 — the 7-DOF case study\n\nPlanner + sensing + OCA-IK at {} kHz ({} re-plans, smallest link clearance {:.2} mm), then tracking at h = {:.0e} s on ±5 % plants with the eq. 79 disturbances.\n\n| controller | plant | status | final error (mm, rad) | TV(u_robust)/s (sum) |\n|---|---|---|---|---|\n",
+            "# E9 — the 7-DOF case study\n\nPlanner + sensing + OCA-IK at {} kHz ({} re-plans, smallest link clearance {:.2} mm), then tracking at h = {:.0e} s on ±5 % plants with the eq. 79 disturbances. The robust input is K sign(s) for SMC, u_p for BELBIC-SMC and the feedback K [e; de] for LQR tracking (not in the dissertation); joint errors are in m for the extensions (joints 1, 4) and rad for the rotations.\n\n| controller | plant | status | final error (mm, rad) | RMS(e) per joint | TV(u_robust)/s (sum) | RMS(tau) (sum) |\n|---|---|---|---|---|---|---|\n",
             self.settings.ik_rate_hz / 1000.0,
             self.kinematic.replans_s.len(),
             1000.0 * self.kinematic.min_link_clearance_m,
@@ -642,13 +642,19 @@ impl CaseStudy {
         for r in &self.runs {
             let _ = writeln!(
                 md,
-                "| {} | {} | {} | {:.3}, {:.4} | {:.3e} |",
+                "| {} | {} | {} | {:.3}, {:.4} | ({}) | {:.3e} | {:.3e} |",
                 r.controller,
                 r.plant,
                 if r.completed { "completed" } else { "diverged" },
                 1000.0 * r.final_position_error_m,
                 r.final_orientation_error_rad,
-                r.tv_total()
+                r.joints
+                    .iter()
+                    .map(|j| format!("{:.1e}", j.rms_error))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                r.tv_total(),
+                r.joints.iter().map(|j| j.effort_rms).sum::<f64>()
             );
         }
         md

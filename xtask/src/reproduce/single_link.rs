@@ -1,6 +1,7 @@
 //! Experiment `single-link` (SPEC E8): one 3-DOF module tracking the cosine references with
-//! conventional SMC, boundary-layer SMC and both BELBIC-SMC laws, against a +10 % plant with
-//! the eq. 78 disturbances at h = 10⁻⁵ s; 20 seeded uncertainty draws; claims C1–C4.
+//! conventional SMC, boundary-layer SMC, both BELBIC-SMC laws and LQR tracking, against a
+//! +10 % plant with the eq. 78 disturbances at h = 10⁻⁵ s; 20 seeded uncertainty draws;
+//! claims C1–C4.
 
 use crate::figures::{Panel, Series, panels};
 use crate::output::write_atomic;
@@ -414,16 +415,17 @@ impl Outcome for SingleLinkComparison {
             write_atomic(&dir.join(format!("timeseries_{label}.csv")), csv.as_bytes())?;
         }
         let mut report = String::from(
-            "# E8 — single 3-DOF module, SMC vs BELBIC-SMC\n\n| controller | status | last-cycle RMS(e) | TV(u_robust)/s |\n|---|---|---|---|\n",
+            "# E8 — single 3-DOF module, SMC vs BELBIC-SMC (and LQR tracking, not in the dissertation)\n\nThe robust input is K sign(s) or K sat(s/Phi) for SMC, u_p for BELBIC-SMC and the feedback K [e; de] for LQR; the effort is RMS(tau).\n\n| controller | status | last-cycle RMS(e) | TV(u_robust)/s | RMS(tau) |\n|---|---|---|---|---|\n",
         );
         for (run, r) in self.worst_case.iter().zip(&self.runs) {
             let _ = writeln!(
                 report,
-                "| {} | {} | {} | {} |",
+                "| {} | {} | {} | {} | {} |",
                 run.controller,
                 run.metrics.status,
                 fmt3(&|j| last_cycle(r, j)),
-                fmt3(&|j| r.joints[j].robust_tv_rate)
+                fmt3(&|j| r.joints[j].robust_tv_rate),
+                fmt3(&|j| r.joints[j].effort_rms)
             );
         }
         write_atomic(&dir.join("report.md"), report.as_bytes())
@@ -442,10 +444,11 @@ impl SingleLinkComparison {
 
     /// Figs. 15–17 from the logs.
     fn figures(&self, dir: &Path) -> Result<(), String> {
-        let (smc, law_b, bl) = (
+        let (smc, law_b, bl, lqr) = (
             self.run_of("smc-sign")?,
             self.run_of("belbic-smc-law-b")?,
             self.run_of("smc-boundary-layer")?,
+            self.run_of("lqr")?,
         );
         let reference = CosineReference::e8();
         let joints = ["q1 (m)", "q2 (rad)", "q3 (rad)"];
@@ -499,6 +502,7 @@ impl SingleLinkComparison {
                     series_of(smc, "SMC", &|r| r.q_desired[j] - r.q[j]),
                     series_of(law_b, "BELBIC-SMC law B", &|r| r.q_desired[j] - r.q[j]),
                     series_of(bl, "SMC boundary layer", &|r| r.q_desired[j] - r.q[j]),
+                    series_of(lqr, "LQR tracking", &|r| r.q_desired[j] - r.q[j]),
                 ],
                 equal_axes: false,
                 lines: true,

@@ -38,7 +38,8 @@
 //! `cue_control_weight`, `amygdala_rate`, `orbitofrontal_rate`, `normalised_learning` (SPEC
 //! §2.12 defaults of each law), law A `cue_error_weight` (`absolute_error` |
 //! `state_increment`), law B `boundary_layer`; computed torque `proportional_gain` and
-//! `derivative_gain`.
+//! `derivative_gain`; LQR (`law = "lqr"`) `position_weight`, `torque_weight`, optional
+//! `velocity_weight` (default 0) and `gain_period_s` (default 0.01 s).
 
 use super::{ControlSetup, DisturbanceModel, Mission, PlantSpec, SenseAt, Uncertainty};
 use crate::error::SimError;
@@ -48,7 +49,8 @@ use modex_control::belbic::{BelbicLearning, BelbicParams};
 use modex_control::belbic_smc::CueErrorWeight;
 use modex_control::smc::SwitchingFunction;
 use modex_control::{
-    BelbicSmcLawAParams, BelbicSmcLawBParams, ComputedTorqueParams, ControllerParams, SmcParams,
+    BelbicSmcLawAParams, BelbicSmcLawBParams, ComputedTorqueParams, ControllerParams, LqrParams,
+    SmcParams,
 };
 use modex_kinematics::Scene;
 use modex_planner::{
@@ -119,6 +121,7 @@ enum Law {
     BelbicSmcA,
     BelbicSmcB,
     ComputedTorque,
+    Lqr,
 }
 
 #[derive(Deserialize)]
@@ -151,6 +154,10 @@ struct FileController {
     cue_error_weight: Option<Spanned<CueErrorWeight>>,
     proportional_gain: Option<Spanned<PerJoint>>,
     derivative_gain: Option<Spanned<PerJoint>>,
+    position_weight: Option<Spanned<PerJoint>>,
+    velocity_weight: Option<Spanned<PerJoint>>,
+    torque_weight: Option<Spanned<PerJoint>>,
+    gain_period_s: Option<Spanned<f64>>,
 }
 
 #[derive(Clone, Copy, Deserialize)]
@@ -316,8 +323,14 @@ fn controller_params(
             "boundary_layer",
         ],
         Law::ComputedTorque => &["proportional_gain", "derivative_gain"],
+        Law::Lqr => &[
+            "position_weight",
+            "velocity_weight",
+            "torque_weight",
+            "gain_period_s",
+        ],
     };
-    let given: [(&str, Option<Range<usize>>); 13] = [
+    let given: [(&str, Option<Range<usize>>); 17] = [
         ("sliding_slope", f.sliding_slope.as_ref().map(Spanned::span)),
         (
             "switching_gain",
@@ -360,6 +373,16 @@ fn controller_params(
             "derivative_gain",
             f.derivative_gain.as_ref().map(Spanned::span),
         ),
+        (
+            "position_weight",
+            f.position_weight.as_ref().map(Spanned::span),
+        ),
+        (
+            "velocity_weight",
+            f.velocity_weight.as_ref().map(Spanned::span),
+        ),
+        ("torque_weight", f.torque_weight.as_ref().map(Spanned::span)),
+        ("gain_period_s", f.gain_period_s.as_ref().map(Spanned::span)),
         ("label", None),
     ];
     for (name, span) in &given {
@@ -466,6 +489,12 @@ fn controller_params(
             proportional_gain: required(&f.proportional_gain, "proportional_gain", false)?,
             derivative_gain: required(&f.derivative_gain, "derivative_gain", false)?,
         }),
+        Law::Lqr => ControllerParams::Lqr(LqrParams {
+            position_weight: required(&f.position_weight, "position_weight", true)?,
+            velocity_weight: optional(&f.velocity_weight, "velocity_weight", false, 0.0)?,
+            torque_weight: required(&f.torque_weight, "torque_weight", true)?,
+            gain_period: rate(&f.gain_period_s, "gain_period_s", 0.01)?,
+        }),
     };
     params
         .validate(n)
@@ -483,6 +512,7 @@ fn law_name(law: Law) -> &'static str {
         Law::BelbicSmcA => "belbic-smc-a",
         Law::BelbicSmcB => "belbic-smc-b",
         Law::ComputedTorque => "computed-torque",
+        Law::Lqr => "lqr",
     }
 }
 
