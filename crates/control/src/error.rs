@@ -78,6 +78,9 @@ pub enum ControlError {
         /// Iterations of the sign-function solver taken.
         iterations: usize,
     },
+    /// A dense factorisation refused its buffers.
+    #[error(transparent)]
+    Dense(#[from] modex_lie::dense::DenseError),
     /// The nominal model terms could not be evaluated.
     #[error(transparent)]
     Dynamics(#[from] modex_dynamics::DynamicsError),

@@ -15,15 +15,19 @@
 //! once by [`Care::new`], so [`Care::solve`] does not allocate.
 
 use crate::error::ControlError;
+use modex_lie::dense::{DenseError, cholesky, cholesky_solve_strided, lu, lu_inverse};
 
 /// Iterations after which the sign iteration is declared not convergent (quadratic
 /// convergence needs 10–20 from a scaled start).
 const MAX_ITERATIONS: usize = 100;
-/// Relative change of Z below which the iteration has converged.
-const TOLERANCE: f64 = 1e-13;
+/// Relative change of an iterate below which the iteration has converged: convergence is
+/// quadratic, so the iterate is then within ~1e-20 (rounding) of its limit.
+const TOLERANCE: f64 = 1e-10;
 /// Relative change below which determinant scaling is switched off (it would only slow the
 /// final quadratic steps).
 const SCALING_OFF: f64 = 1e-2;
+/// The relative residual at which Newton refinement stops: rounding level of its terms.
+const RESIDUAL_FLOOR: f64 = 64.0 * f64::EPSILON;
 /// Newton refinements at most (from the sign function's P one or two suffice).
 const NEWTON_STEPS: usize = 4;
 
@@ -41,8 +45,10 @@ pub struct Care {
     /// R⁻¹ Bᵀ (p × m) and the Cholesky factor of R (p × p).
     r_inv_bt: Vec<f64>,
     r_factor: Vec<f64>,
-    /// The normal equations of the least-squares solve (m × m) and their right side (m × m).
+    /// The normal equations of the least-squares solve (m × m), their factor, and their right
+    /// side (m × m).
     normal: Vec<f64>,
+    normal_factor: Vec<f64>,
     rhs: Vec<f64>,
     /// The solution P (m × m, symmetric) and the gain K = R⁻¹ Bᵀ P (p × m).
     solution: Vec<f64>,
@@ -78,6 +84,7 @@ impl Care {
             r_inv_bt: vec![0.0; p * m],
             r_factor: vec![0.0; p * p],
             normal: vec![0.0; m * m],
+            normal_factor: vec![0.0; m * m],
             rhs: vec![0.0; m * m],
             solution: vec![0.0; m * m],
             gain: vec![0.0; p * m],
@@ -184,17 +191,19 @@ impl Care {
     /// R⁻¹ Bᵀ by a Cholesky factor of R.
     fn r_inv_bt_from(&mut self, b: &[f64], r: &[f64]) -> Result<(), ControlError> {
         let (m, p) = (self.m, self.p);
-        self.r_factor.copy_from_slice(r);
-        cholesky_in_place(&mut self.r_factor, p).ok_or(ControlError::RiccatiFailed {
-            reason: "R is not symmetric positive definite",
-            iterations: 0,
+        cholesky(r, &mut self.r_factor, p).map_err(|e| match e {
+            DenseError::NotPositiveDefinite { .. } => ControlError::RiccatiFailed {
+                reason: "R is not symmetric positive definite",
+                iterations: 0,
+            },
+            other => other.into(),
         })?;
         for j in 0..m {
             // Column j of Bᵀ is row j of B.
             for i in 0..p {
                 self.r_inv_bt[i * m + j] = b[j * p + i];
             }
-            cholesky_solve_strided(&self.r_factor, p, &mut self.r_inv_bt[j..], m);
+            cholesky_solve_strided(&self.r_factor, p, &mut self.r_inv_bt[j..], m)?;
         }
         Ok(())
     }
@@ -224,13 +233,14 @@ impl Care {
         for iteration in 1..=MAX_ITERATIONS {
             self.iterations = iteration;
             self.lu.copy_from_slice(&self.z);
-            let Some(log_det) = lu_in_place(&mut self.lu, w, &mut self.pivots) else {
-                return Err(ControlError::RiccatiFailed {
+            let log_det = lu(&mut self.lu, w, &mut self.pivots).map_err(|e| match e {
+                DenseError::Singular { .. } => ControlError::RiccatiFailed {
                     reason: "the Hamiltonian has eigenvalues on the imaginary axis (a singular sign iterate): (A, B) is not stabilisable or (Q, A) not detectable",
                     iterations: iteration,
-                });
-            };
-            lu_inverse(&self.lu, w, &self.pivots, &mut self.z_inv);
+                },
+                other => other.into(),
+            })?;
+            lu_inverse(&self.lu, w, &self.pivots, &mut self.z_inv)?;
             // |det(c Z)| = 1 balances the eigenvalues' distances from ±1.
             let c = if scaling {
                 (-log_det / w as f64).exp()
@@ -283,12 +293,15 @@ impl Care {
                 self.rhs[i * m + j] = h;
             }
         }
-        cholesky_in_place(&mut self.normal, m).ok_or(ControlError::RiccatiFailed {
-            reason: "the stable invariant subspace is not of the form [I; P]",
-            iterations: self.iterations,
+        cholesky(&self.normal, &mut self.normal_factor, m).map_err(|e| match e {
+            DenseError::NotPositiveDefinite { .. } => ControlError::RiccatiFailed {
+                reason: "the stable invariant subspace is not of the form [I; P]",
+                iterations: self.iterations,
+            },
+            other => other.into(),
         })?;
         for j in 0..m {
-            cholesky_solve_strided(&self.normal, m, &mut self.rhs[j..], m);
+            cholesky_solve_strided(&self.normal_factor, m, &mut self.rhs[j..], m)?;
         }
         for i in 0..m {
             for j in 0..m {
@@ -311,7 +324,7 @@ impl Care {
         let m = self.m;
         let mut best = self.riccati_residual(a, q);
         for _ in 0..NEWTON_STEPS {
-            if best <= 4.0 * f64::EPSILON {
+            if best <= RESIDUAL_FLOOR {
                 break;
             }
             // A_k = A − G P.
@@ -388,8 +401,8 @@ impl Care {
         for _ in 0..MAX_ITERATIONS {
             self.iterations += 1;
             self.lyap_lu.copy_from_slice(&self.lyap_a);
-            let log_det = lu_in_place(&mut self.lyap_lu, m, &mut self.lyap_pivots).ok_or(())?;
-            lu_inverse(&self.lyap_lu, m, &self.lyap_pivots, &mut self.lyap_inv);
+            let log_det = lu(&mut self.lyap_lu, m, &mut self.lyap_pivots).map_err(drop)?;
+            lu_inverse(&self.lyap_lu, m, &self.lyap_pivots, &mut self.lyap_inv).map_err(drop)?;
             let c = if scaling {
                 (-log_det / m as f64).exp()
             } else {
@@ -430,117 +443,6 @@ impl Care {
             }
         }
         Err(())
-    }
-}
-
-/// LU with partial pivoting of the n × n `a` in place (unit-lower L below the diagonal);
-/// returns log |det a|, or `None` when a pivot is zero or not finite.
-fn lu_in_place(a: &mut [f64], n: usize, pivots: &mut [usize]) -> Option<f64> {
-    let mut log_det = 0.0;
-    for k in 0..n {
-        let (mut best, mut row) = (0.0, k);
-        for r in k..n {
-            let x = a[r * n + k].abs();
-            if x > best {
-                (best, row) = (x, r);
-            }
-        }
-        if !(best > 0.0 && best.is_finite()) {
-            return None;
-        }
-        pivots[k] = row;
-        if row != k {
-            for c in 0..n {
-                a.swap(k * n + c, row * n + c);
-            }
-        }
-        let pivot = a[k * n + k];
-        log_det += pivot.abs().ln();
-        for r in k + 1..n {
-            let l = a[r * n + k] / pivot;
-            a[r * n + k] = l;
-            if l != 0.0 {
-                for c in k + 1..n {
-                    a[r * n + c] -= l * a[k * n + c];
-                }
-            }
-        }
-    }
-    Some(log_det)
-}
-
-/// The inverse from an LU factor: solves LU X = Pᵀ column by column into `out`.
-fn lu_inverse(lu: &[f64], n: usize, pivots: &[usize], out: &mut [f64]) {
-    out.fill(0.0);
-    for i in 0..n {
-        out[i * n + i] = 1.0;
-    }
-    // Apply the row swaps to the identity, in the order they were made.
-    for (k, &row) in pivots.iter().enumerate().take(n) {
-        if row != k {
-            for c in 0..n {
-                out.swap(k * n + c, row * n + c);
-            }
-        }
-    }
-    for c in 0..n {
-        for r in 1..n {
-            let mut x = out[r * n + c];
-            for k in 0..r {
-                x -= lu[r * n + k] * out[k * n + c];
-            }
-            out[r * n + c] = x;
-        }
-        for r in (0..n).rev() {
-            let mut x = out[r * n + c];
-            for k in r + 1..n {
-                x -= lu[r * n + k] * out[k * n + c];
-            }
-            out[r * n + c] = x / lu[r * n + r];
-        }
-    }
-}
-
-/// Cholesky A = L Lᵀ of the symmetric n × n `a` in place (L in the lower triangle; the upper
-/// is left as it was); `None` when A is not positive definite.
-fn cholesky_in_place(a: &mut [f64], n: usize) -> Option<()> {
-    for j in 0..n {
-        let mut d = a[j * n + j];
-        for k in 0..j {
-            d -= a[j * n + k] * a[j * n + k];
-        }
-        if !(d > 0.0 && d.is_finite()) {
-            return None;
-        }
-        let l = d.sqrt();
-        a[j * n + j] = l;
-        for i in j + 1..n {
-            let mut x = a[i * n + j];
-            for k in 0..j {
-                x -= a[i * n + k] * a[j * n + k];
-            }
-            a[i * n + j] = x / l;
-        }
-    }
-    Some(())
-}
-
-/// Solves L Lᵀ x = b in place for the vector b stored at `b[0], b[stride], …` (a column of a
-/// row-major matrix of `stride` columns).
-fn cholesky_solve_strided(l: &[f64], n: usize, b: &mut [f64], stride: usize) {
-    for i in 0..n {
-        let mut x = b[i * stride];
-        for k in 0..i {
-            x -= l[i * n + k] * b[k * stride];
-        }
-        b[i * stride] = x / l[i * n + i];
-    }
-    for i in (0..n).rev() {
-        let mut x = b[i * stride];
-        for k in i + 1..n {
-            x -= l[k * n + i] * b[k * stride];
-        }
-        b[i * stride] = x / l[i * n + i];
     }
 }
 
@@ -590,8 +492,8 @@ mod tests {
 
     /// True when P is positive definite (its Cholesky exists).
     fn positive_definite(p: &[f64], m: usize) -> bool {
-        let mut f = p.to_vec();
-        cholesky_in_place(&mut f, m).is_some()
+        let mut f = vec![0.0; m * m];
+        cholesky(p, &mut f, m).is_ok()
     }
 
     #[test]

@@ -148,51 +148,14 @@ fn crba_world(model: &Model, data: &mut Data, q: &[f64]) {
 
 /// Factors `data.mass_matrix` (from [`crba`]) as L Lᵀ into `data.mass_matrix_factor`.
 pub fn mass_matrix_cholesky(model: &Model, data: &mut Data) -> Result<(), DynamicsError> {
-    let n = model.nq();
-    let (m, l) = (&data.mass_matrix, &mut data.mass_matrix_factor);
-    for j in 0..n {
-        let mut d = m[j * n + j];
-        for k in 0..j {
-            d -= l[j * n + k] * l[j * n + k];
-        }
-        if !(d > 0.0) || !d.is_finite() {
-            return Err(DynamicsError::NotPositiveDefinite { pivot: j, value: d });
-        }
-        let d = d.sqrt();
-        l[j * n + j] = d;
-        for i in j + 1..n {
-            let mut s = m[i * n + j];
-            for k in 0..j {
-                s -= l[i * n + k] * l[j * n + k];
-            }
-            l[i * n + j] = s / d;
-        }
-        for i in 0..j {
-            l[i * n + j] = 0.0;
-        }
-    }
+    modex_lie::dense::cholesky(&data.mass_matrix, &mut data.mass_matrix_factor, model.nq())?;
     Ok(())
 }
 
 /// Solves M x = b in place with the factor of [`mass_matrix_cholesky`].
 pub fn solve_mass_matrix(model: &Model, data: &Data, b: &mut [f64]) -> Result<(), DynamicsError> {
-    let n = model.nq();
     check(model, "b", b)?;
-    let l = &data.mass_matrix_factor;
-    for i in 0..n {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= l[i * n + k] * b[k];
-        }
-        b[i] = s / l[i * n + i];
-    }
-    for i in (0..n).rev() {
-        let mut s = b[i];
-        for k in i + 1..n {
-            s -= l[k * n + i] * b[k];
-        }
-        b[i] = s / l[i * n + i];
-    }
+    modex_lie::dense::cholesky_solve(&data.mass_matrix_factor, model.nq(), b)?;
     Ok(())
 }
 

@@ -17,6 +17,9 @@ pub enum DynamicsError {
         /// Its value.
         value: f64,
     },
+    /// A dense factorisation refused its buffers (a `Data` of another model).
+    #[error("dense linear algebra: {0}")]
+    Dense(modex_lie::dense::DenseError),
     /// A perturbation factor is invalid.
     #[error("perturbation `{what}`[{index}] = {value}: {problem}")]
     InvalidPerturbation {
@@ -29,4 +32,16 @@ pub enum DynamicsError {
         /// What is allowed.
         problem: String,
     },
+}
+
+impl From<modex_lie::dense::DenseError> for DynamicsError {
+    /// A non-positive Cholesky pivot is the mass matrix's own error; the rest are buffer sizes.
+    fn from(e: modex_lie::dense::DenseError) -> Self {
+        match e {
+            modex_lie::dense::DenseError::NotPositiveDefinite { pivot, value } => {
+                Self::NotPositiveDefinite { pivot, value }
+            }
+            other => Self::Dense(other),
+        }
+    }
 }

@@ -1,6 +1,6 @@
 #![doc = include_str!("../README.md")]
 
-pub mod cholesky;
+pub mod dense;
 pub mod finite;
 pub mod inertia;
 pub mod mat6;
@@ -13,7 +13,6 @@ pub mod testing;
 pub mod trig;
 pub mod twist;
 
-pub use cholesky::{Cholesky, Ldlt};
 pub use inertia::{InertiaError, SpatialInertia};
 pub use mat6::{Mat6, Vec6};
 pub use se3::Se3;

@@ -9,7 +9,7 @@
 //! With B = A N^{-1/2} (N the joint metric) and u = N^{1/2} θ̇, the minimiser is found by a
 //! Householder QR of whichever stacked matrix is smaller, never by forming normal equations:
 //! they square the condition number, and on SPEC check 15's near-singular systems a Cholesky
-//! solve of them (`modex_lie::Cholesky`, even with refinement) was up to 5e-9 off a 60-digit
+//! solve of them (a fixed-size Cholesky, even with refinement) was up to 5e-9 off a 60-digit
 //! solution where this QR stays within 1e-11:
 //!
 //! - m rows ≤ free joints (always for the 6-row pose task on a redundant arm, whatever n is):
