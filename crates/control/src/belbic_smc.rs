@@ -17,11 +17,8 @@
 //! sample acts without a one-sample delay; the weights learn after MO(k) is formed.
 
 use crate::belbic::{BelbicParams, BelbicUnit};
-use crate::controller::{
-    ControlInput, ControlLaw, ControlOutput, Controller, ControllerParams, ControllerState,
-    mismatch,
-};
 use crate::error::ControlError;
+use crate::law::{ControlInput, ControlOutput, Controller, Law};
 use crate::nominal::NominalModel;
 use crate::validate::{
     NON_NEGATIVE, POSITIVE, is_non_negative, is_positive, per_joint, state_vector,
@@ -459,15 +456,9 @@ impl BelbicSmcLawA {
         })
     }
 
-    /// The parameters.
+    /// The current state (weights, integrals, memories), without copying it.
     #[must_use]
-    pub fn params(&self) -> &BelbicSmcLawAParams {
-        &self.params
-    }
-
-    /// The current state (weights, integrals, memories).
-    #[must_use]
-    pub fn state(&self) -> &BelbicSmcState {
+    pub fn current_state(&self) -> &BelbicSmcState {
         &self.core.state
     }
 
@@ -478,37 +469,32 @@ impl BelbicSmcLawA {
     }
 }
 
-impl Controller for BelbicSmcLawA {
-    fn law(&self) -> ControlLaw {
-        ControlLaw::BelbicSmcLawA
+impl Law for BelbicSmcLawA {
+    type Params = BelbicSmcLawAParams;
+    type State = BelbicSmcState;
+
+    fn params(&self) -> &BelbicSmcLawAParams {
+        &self.params
     }
 
-    fn dof(&self) -> usize {
-        self.core.dof()
-    }
-
-    fn parameters(&self) -> ControllerParams {
-        ControllerParams::BelbicSmcLawA(self.params.clone())
-    }
-
-    fn set_parameters(&mut self, params: &ControllerParams) -> Result<(), ControlError> {
-        let ControllerParams::BelbicSmcLawA(p) = params else {
-            return Err(mismatch("parameters", "belbic_smc_law_a", params.kind()));
-        };
-        p.validate(self.dof())?;
-        self.params = p.clone();
+    fn set_params(&mut self, params: &BelbicSmcLawAParams) -> Result<(), ControlError> {
+        params.validate(self.dof())?;
+        self.params = params.clone();
         Ok(())
     }
 
-    fn save_state(&self) -> ControllerState {
-        ControllerState::BelbicSmcLawA(self.core.state.clone())
+    fn state(&self) -> BelbicSmcState {
+        self.core.state.clone()
     }
 
-    fn restore_state(&mut self, state: &ControllerState) -> Result<(), ControlError> {
-        let ControllerState::BelbicSmcLawA(s) = state else {
-            return Err(mismatch("state", "belbic_smc_law_a", state.kind()));
-        };
-        self.core.restore(s, LAW_A_CLAMP)
+    fn restore(&mut self, state: &BelbicSmcState) -> Result<(), ControlError> {
+        self.core.restore(state, LAW_A_CLAMP)
+    }
+}
+
+impl Controller for BelbicSmcLawA {
+    fn dof(&self) -> usize {
+        self.core.dof()
     }
 
     fn reset(&mut self) {
@@ -550,15 +536,9 @@ impl BelbicSmcLawB {
         })
     }
 
-    /// The parameters.
+    /// The current state (weights, integrals, memories), without copying it.
     #[must_use]
-    pub fn params(&self) -> &BelbicSmcLawBParams {
-        &self.params
-    }
-
-    /// The current state (weights, integrals, memories).
-    #[must_use]
-    pub fn state(&self) -> &BelbicSmcState {
+    pub fn current_state(&self) -> &BelbicSmcState {
         &self.core.state
     }
 
@@ -569,37 +549,32 @@ impl BelbicSmcLawB {
     }
 }
 
-impl Controller for BelbicSmcLawB {
-    fn law(&self) -> ControlLaw {
-        ControlLaw::BelbicSmcLawB
+impl Law for BelbicSmcLawB {
+    type Params = BelbicSmcLawBParams;
+    type State = BelbicSmcState;
+
+    fn params(&self) -> &BelbicSmcLawBParams {
+        &self.params
     }
 
-    fn dof(&self) -> usize {
-        self.core.dof()
-    }
-
-    fn parameters(&self) -> ControllerParams {
-        ControllerParams::BelbicSmcLawB(self.params.clone())
-    }
-
-    fn set_parameters(&mut self, params: &ControllerParams) -> Result<(), ControlError> {
-        let ControllerParams::BelbicSmcLawB(p) = params else {
-            return Err(mismatch("parameters", "belbic_smc_law_b", params.kind()));
-        };
-        p.validate(self.dof())?;
-        self.params = p.clone();
+    fn set_params(&mut self, params: &BelbicSmcLawBParams) -> Result<(), ControlError> {
+        params.validate(self.dof())?;
+        self.params = params.clone();
         Ok(())
     }
 
-    fn save_state(&self) -> ControllerState {
-        ControllerState::BelbicSmcLawB(self.core.state.clone())
+    fn state(&self) -> BelbicSmcState {
+        self.core.state.clone()
     }
 
-    fn restore_state(&mut self, state: &ControllerState) -> Result<(), ControlError> {
-        let ControllerState::BelbicSmcLawB(s) = state else {
-            return Err(mismatch("state", "belbic_smc_law_b", state.kind()));
-        };
-        self.core.restore(s, LAW_B_CLAMP)
+    fn restore(&mut self, state: &BelbicSmcState) -> Result<(), ControlError> {
+        self.core.restore(state, LAW_B_CLAMP)
+    }
+}
+
+impl Controller for BelbicSmcLawB {
+    fn dof(&self) -> usize {
+        self.core.dof()
     }
 
     fn reset(&mut self) {

@@ -1,11 +1,8 @@
 //! Computed-torque PD, the model-based baseline: τ = f₀ + M₀(q̈_d + K_d ė + K_p e). With an
 //! exact model the error obeys ë + K_d ė + K_p e = 0; with model error it has no robust term.
 
-use crate::controller::{
-    ControlInput, ControlLaw, ControlOutput, Controller, ControllerParams, ControllerState,
-    mismatch,
-};
 use crate::error::ControlError;
+use crate::law::{ControlInput, ControlOutput, Controller, Law, SampleCount};
 use crate::nominal::NominalModel;
 use crate::validate::{NON_NEGATIVE, POSITIVE, is_non_negative, is_positive, per_joint, scalar};
 use modex_kinematics::Model;
@@ -69,48 +66,37 @@ impl ComputedTorque {
             output: ControlOutput::new(nominal.nq()),
         })
     }
-
-    /// The parameters.
-    #[must_use]
-    pub fn params(&self) -> &ComputedTorqueParams {
-        &self.params
-    }
 }
 
-impl Controller for ComputedTorque {
-    fn law(&self) -> ControlLaw {
-        ControlLaw::ComputedTorquePd
+impl Law for ComputedTorque {
+    type Params = ComputedTorqueParams;
+    type State = SampleCount;
+
+    fn params(&self) -> &ComputedTorqueParams {
+        &self.params
     }
 
-    fn dof(&self) -> usize {
-        self.nominal.dof()
-    }
-
-    fn parameters(&self) -> ControllerParams {
-        ControllerParams::ComputedTorque(self.params.clone())
-    }
-
-    fn set_parameters(&mut self, params: &ControllerParams) -> Result<(), ControlError> {
-        let ControllerParams::ComputedTorque(p) = params else {
-            return Err(mismatch("parameters", "computed_torque", params.kind()));
-        };
-        p.validate(self.dof())?;
-        self.params = p.clone();
+    fn set_params(&mut self, params: &ComputedTorqueParams) -> Result<(), ControlError> {
+        params.validate(self.dof())?;
+        self.params = params.clone();
         Ok(())
     }
 
-    fn save_state(&self) -> ControllerState {
-        ControllerState::ComputedTorque {
+    fn state(&self) -> SampleCount {
+        SampleCount {
             samples: self.samples,
         }
     }
 
-    fn restore_state(&mut self, state: &ControllerState) -> Result<(), ControlError> {
-        let ControllerState::ComputedTorque { samples } = state else {
-            return Err(mismatch("state", "computed_torque", state.kind()));
-        };
-        self.samples = *samples;
+    fn restore(&mut self, state: &SampleCount) -> Result<(), ControlError> {
+        self.samples = state.samples;
         Ok(())
+    }
+}
+
+impl Controller for ComputedTorque {
+    fn dof(&self) -> usize {
+        self.nominal.dof()
     }
 
     fn reset(&mut self) {

@@ -3,11 +3,12 @@
 pub mod belbic;
 pub mod belbic_smc;
 pub mod computed_torque;
-pub mod controller;
 pub mod error;
+pub mod law;
 pub mod lqr;
 pub mod lyapunov;
 pub mod nominal;
+pub mod registry;
 pub mod riccati;
 pub mod smc;
 mod validate;
@@ -18,15 +19,15 @@ pub use belbic_smc::{
     BelbicSmcState, CueErrorWeight,
 };
 pub use computed_torque::{ComputedTorque, ComputedTorqueParams};
-pub use controller::{
-    ControlInput, ControlLaw, ControlOutput, Controller, ControllerParams, ControllerState,
-};
 pub use error::ControlError;
+pub use law::{ControlInput, ControlOutput, Controller, Law, SampleCount};
 pub use lqr::{Lqr, LqrParams, LqrState};
 pub use lyapunov::{
-    JointBounds, MonitorParams, ReachingMonitor, ReachingReport, ReachingSample, ReachingViolation,
-    SwitchingGainBound, diagonal_switching_gain, minimal_switching_gains, switching_gain_bound,
+    GainConditionTerms, MonitorParams, ReachingMonitor, ReachingReport, ReachingSample,
+    ReachingViolation, SwitchingGainBound, diagonal_switching_gain, minimal_switching_gains,
+    switching_gain_bound,
 };
 pub use nominal::NominalModel;
+pub use registry::{ControlLaw, ControllerParams, ControllerState, Registered, TunableController};
 pub use riccati::Care;
 pub use smc::{Smc, SmcParams, SwitchingFunction, saturation, sign};

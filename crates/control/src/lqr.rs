@@ -15,11 +15,8 @@
 //! sweep would need. The gain is re-solved at the current reference point every
 //! `gain_period` seconds (every sample when 0) and held in between.
 
-use crate::controller::{
-    ControlInput, ControlLaw, ControlOutput, Controller, ControllerParams, ControllerState,
-    mismatch,
-};
 use crate::error::ControlError;
+use crate::law::{ControlInput, ControlOutput, Controller, Law};
 use crate::nominal::NominalModel;
 use crate::riccati::Care;
 use crate::validate::{
@@ -191,12 +188,6 @@ impl Lqr {
         Ok(lqr)
     }
 
-    /// The parameters.
-    #[must_use]
-    pub fn params(&self) -> &LqrParams {
-        &self.params
-    }
-
     /// The gain in use, n × 2n row-major (empty before the first sample): τ_fb = K [e; ė].
     #[must_use]
     pub fn gain(&self) -> &[f64] {
@@ -247,39 +238,28 @@ impl Lqr {
     }
 }
 
-impl Controller for Lqr {
-    fn law(&self) -> ControlLaw {
-        ControlLaw::Lqr
+impl Law for Lqr {
+    type Params = LqrParams;
+    type State = LqrState;
+
+    fn params(&self) -> &LqrParams {
+        &self.params
     }
 
-    fn dof(&self) -> usize {
-        self.nominal.dof()
-    }
-
-    fn parameters(&self) -> ControllerParams {
-        ControllerParams::Lqr(self.params.clone())
-    }
-
-    fn set_parameters(&mut self, params: &ControllerParams) -> Result<(), ControlError> {
-        let ControllerParams::Lqr(p) = params else {
-            return Err(mismatch("parameters", "lqr", params.kind()));
-        };
-        p.validate(self.dof())?;
-        self.params = p.clone();
+    fn set_params(&mut self, params: &LqrParams) -> Result<(), ControlError> {
+        params.validate(self.dof())?;
+        self.params = params.clone();
         self.weights();
         // New weights mean a new gain: solve at the next sample.
         self.state.gain.clear();
         Ok(())
     }
 
-    fn save_state(&self) -> ControllerState {
-        ControllerState::Lqr(self.state.clone())
+    fn state(&self) -> LqrState {
+        self.state.clone()
     }
 
-    fn restore_state(&mut self, state: &ControllerState) -> Result<(), ControlError> {
-        let ControllerState::Lqr(s) = state else {
-            return Err(mismatch("state", "lqr", state.kind()));
-        };
+    fn restore(&mut self, s: &LqrState) -> Result<(), ControlError> {
         let n = self.dof();
         if !s.gain.is_empty() {
             state_vector("gain", &s.gain, 2 * n * n)?;
@@ -292,6 +272,12 @@ impl Controller for Lqr {
         }
         self.state.clone_from(s);
         Ok(())
+    }
+}
+
+impl Controller for Lqr {
+    fn dof(&self) -> usize {
+        self.nominal.dof()
     }
 
     fn reset(&mut self) {

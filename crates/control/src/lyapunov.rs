@@ -8,8 +8,8 @@
 //! k_i ≥ Ψ_i + u_n,i when s_i < 0 (case 2): k_i ≥ Ψ_i + |u_n,i| covers both. The bound is
 //! conservative (u_n already cancels f₀ and M₀q̈_r); it is a monitor, not a guarantee.
 
-use crate::controller::ControlOutput;
 use crate::error::ControlError;
+use crate::law::ControlOutput;
 use crate::nominal::NominalModel;
 use crate::validate::{NON_NEGATIVE, POSITIVE, is_non_negative, is_positive, per_joint, scalar};
 use modex_dynamics::{crba, nonlinear_effects, rnea};
@@ -19,7 +19,7 @@ use serde::{Deserialize, Serialize};
 /// Bounds (or instantaneous magnitudes) of the terms of Ψ_i for one joint, SI units.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct JointBounds {
+pub struct GainConditionTerms {
     /// Nominal diagonal inertia m_ii > 0 (kg or kg·m²).
     pub inertia: f64,
     /// |q̈_d,i + α_iė_i|: the reference acceleration the equivalent control realises.
@@ -47,7 +47,7 @@ pub struct SwitchingGainBound {
     pub sufficient: f64,
 }
 
-impl JointBounds {
+impl GainConditionTerms {
     /// Checks every entry is finite and ≥ 0 and the inertia is > 0; `joint` names the row.
     pub fn validate(&self, joint: usize) -> Result<(), ControlError> {
         scalar(
@@ -103,7 +103,7 @@ pub fn switching_gain_bound(psi: f64, equivalent_control: f64) -> SwitchingGainB
 
 /// The minimal switching gain k_i ≥ Ψ_i + |u_n,i| of every joint, for bounds valid over the
 /// motion considered.
-pub fn minimal_switching_gains(bounds: &[JointBounds]) -> Result<Vec<f64>, ControlError> {
+pub fn minimal_switching_gains(bounds: &[GainConditionTerms]) -> Result<Vec<f64>, ControlError> {
     bounds
         .iter()
         .enumerate()
@@ -328,7 +328,7 @@ impl ReachingMonitor {
                 .filter(|&j| j != i)
                 .map(|j| m[j].abs() * sample.qdd[j].abs())
                 .sum();
-            let b = JointBounds {
+            let b = GainConditionTerms {
                 inertia: m[i],
                 reference_acceleration: out.reference_acceleration[i].abs(),
                 nominal_bias: f0[i].abs(),

@@ -2,11 +2,8 @@
 //! u = u_n + u_r with u_n = f₀ + M₀(q̈_d + Λė) and u_r = K_r sign(s), or the boundary-layer
 //! switch K_r sat(s/Φ) of \[SL91\].
 
-use crate::controller::{
-    ControlInput, ControlLaw, ControlOutput, Controller, ControllerParams, ControllerState,
-    mismatch,
-};
 use crate::error::ControlError;
+use crate::law::{ControlInput, ControlOutput, Controller, Law, SampleCount};
 use crate::nominal::NominalModel;
 use crate::validate::{NON_NEGATIVE, POSITIVE, is_non_negative, is_positive, per_joint};
 use modex_kinematics::Model;
@@ -140,12 +137,6 @@ impl Smc {
         })
     }
 
-    /// The parameters.
-    #[must_use]
-    pub fn params(&self) -> &SmcParams {
-        &self.params
-    }
-
     /// Control samples taken since the last reset.
     #[must_use]
     pub fn samples(&self) -> u64 {
@@ -153,43 +144,35 @@ impl Smc {
     }
 }
 
-impl Controller for Smc {
-    fn law(&self) -> ControlLaw {
-        match self.params.switching {
-            SwitchingFunction::Sign => ControlLaw::SmcSign,
-            SwitchingFunction::Saturation { .. } => ControlLaw::SmcBoundaryLayer,
-        }
+impl Law for Smc {
+    type Params = SmcParams;
+    type State = SampleCount;
+
+    fn params(&self) -> &SmcParams {
+        &self.params
     }
 
-    fn dof(&self) -> usize {
-        self.nominal.dof()
-    }
-
-    fn parameters(&self) -> ControllerParams {
-        ControllerParams::Smc(self.params.clone())
-    }
-
-    fn set_parameters(&mut self, params: &ControllerParams) -> Result<(), ControlError> {
-        let ControllerParams::Smc(p) = params else {
-            return Err(mismatch("parameters", "smc", params.kind()));
-        };
-        p.validate(self.dof())?;
-        self.params = p.clone();
+    fn set_params(&mut self, params: &SmcParams) -> Result<(), ControlError> {
+        params.validate(self.dof())?;
+        self.params = params.clone();
         Ok(())
     }
 
-    fn save_state(&self) -> ControllerState {
-        ControllerState::Smc {
+    fn state(&self) -> SampleCount {
+        SampleCount {
             samples: self.samples,
         }
     }
 
-    fn restore_state(&mut self, state: &ControllerState) -> Result<(), ControlError> {
-        let ControllerState::Smc { samples } = state else {
-            return Err(mismatch("state", "smc", state.kind()));
-        };
-        self.samples = *samples;
+    fn restore(&mut self, state: &SampleCount) -> Result<(), ControlError> {
+        self.samples = state.samples;
         Ok(())
+    }
+}
+
+impl Controller for Smc {
+    fn dof(&self) -> usize {
+        self.nominal.dof()
     }
 
     fn reset(&mut self) {

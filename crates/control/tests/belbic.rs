@@ -6,7 +6,8 @@ mod common;
 use common::e8_model;
 use modex_control::{
     BelbicLearning, BelbicSmcLawA, BelbicSmcLawAParams, BelbicSmcLawB, BelbicSmcLawBParams,
-    BelbicSmcState, BelbicUnit, ControlInput, Controller, ControllerState, CueErrorWeight,
+    BelbicSmcState, BelbicUnit, ControlInput, Controller, ControllerState, CueErrorWeight, Law,
+    TunableController,
 };
 use proptest::prelude::*;
 
@@ -287,7 +288,7 @@ proptest! {
             let input = ControlInput {
                 q, qd, q_desired: q_d, qd_desired: &zero, qdd_desired: &zero, sample_time: *ts,
             };
-            for c in [&mut a as &mut dyn Controller, &mut b] {
+            for c in [&mut a as &mut dyn TunableController, &mut b] {
                 let before = c.save_state();
                 match c.step(&input) {
                     Ok(out) => {

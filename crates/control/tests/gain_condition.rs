@@ -2,13 +2,13 @@
 //! sufficiency on the row-i dynamics of eq. 72, and the reaching monitor's bookkeeping.
 
 use modex_control::{
-    ControlOutput, JointBounds, MonitorParams, ReachingMonitor, ReachingSample,
+    ControlOutput, GainConditionTerms, MonitorParams, ReachingMonitor, ReachingSample,
     diagonal_switching_gain, minimal_switching_gains, switching_gain_bound,
 };
 use proptest::prelude::*;
 
-fn example() -> JointBounds {
-    JointBounds {
+fn example() -> GainConditionTerms {
+    GainConditionTerms {
         inertia: 2.0,
         reference_acceleration: 3.0,
         nominal_bias: 1.5,
@@ -43,7 +43,7 @@ fn gain_condition_matches_the_hand_derivation() {
     }
     let gains = minimal_switching_gains(&[
         example(),
-        JointBounds {
+        GainConditionTerms {
             equivalent_control: 0.0,
             ..example()
         },
@@ -51,7 +51,7 @@ fn gain_condition_matches_the_hand_derivation() {
     .unwrap();
     assert_eq!(gains.len(), 2);
     assert!((gains[1] - 8.45).abs() < 1e-14);
-    let bad = JointBounds {
+    let bad = GainConditionTerms {
         coupling: -1.0,
         ..example()
     };
@@ -79,7 +79,7 @@ proptest! {
         fr in proptest::array::uniform5(-1.0..1.0f64),
         s in prop_oneof![-5.0..-1e-3f64, 1e-3..5.0f64],
     ) {
-        let b = JointBounds {
+        let b = GainConditionTerms {
             inertia: m, reference_acceleration: a_max, nominal_bias: f_max,
             lumped_uncertainty: d_max, coupling: c_max, reaching_rate: eta,
             equivalent_control: u_max,

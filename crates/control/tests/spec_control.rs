@@ -419,7 +419,7 @@ fn law_a_run(timing: Timing) -> (Vec<u64>, String, Option<f64>) {
     }
     (
         bits,
-        serde_json::to_string(c.state()).expect("the state serialises"),
+        serde_json::to_string(c.current_state()).expect("the state serialises"),
         diverged,
     )
 }

@@ -6,8 +6,8 @@ mod common;
 use common::*;
 use modex_control::{
     BelbicSmcLawAParams, BelbicSmcLawBParams, BelbicSmcState, ComputedTorqueParams, ControlError,
-    ControlInput, ControlLaw, Controller, ControllerParams, ControllerState, LqrParams,
-    MonitorParams, ReachingMonitor, SmcParams,
+    ControlInput, ControlLaw, ControllerParams, ControllerState, LqrParams, MonitorParams,
+    ReachingMonitor, SmcParams, TunableController,
 };
 
 const H: f64 = 1e-5;
@@ -31,7 +31,7 @@ fn all_laws() -> Vec<ControllerParams> {
 
 /// The bits of τ over `steps` samples of the E8 closed loop (+10 % plant, eq. 78), from the
 /// given plant state.
-fn continue_run(c: &mut dyn Controller, state: &mut PlantState, steps: usize) -> Vec<u64> {
+fn continue_run(c: &mut dyn TunableController, state: &mut PlantState, steps: usize) -> Vec<u64> {
     let mut bits = Vec::with_capacity(3 * steps);
     let mut reference = e8_reference_fn(H);
     run_loop(

@@ -19,7 +19,7 @@
 use crate::error::RedundancyError;
 use crate::oca::{OcaOptions, push_oca_row};
 use crate::task::{MainTask, PoseError, push_main_task};
-use crate::wdls::{JointBounds, LimitPolicy, MAX_SYSTEM, Wdls};
+use crate::wdls::{JointLimits, LimitPolicy, MAX_SYSTEM, Wdls};
 use crate::weights::{REVOLUTE_METRIC, SiWeights, WdlsWeights};
 use modex_kinematics::scene::{LinkDistance, Scene, link_obstacle_distances};
 use modex_kinematics::{Data, JointKind, Model, forward_kinematics, jacobian_tip, tool_pose};
@@ -155,8 +155,8 @@ struct Evaluation {
 pub struct PoseIk {
     options: IkOptions,
     weights: SiWeights,
-    limits: JointBounds,
-    step_bounds: JointBounds,
+    limits: JointLimits,
+    step_bounds: JointLimits,
     wdls: Wdls,
     data: Data,
     verify_data: Data,
@@ -209,7 +209,7 @@ impl PoseIk {
         let task_rows = options.main_task.rows();
         let max_rows = options.oca.max_rows.min(MAX_SYSTEM - task_rows);
         let mut wdls = Wdls::new(n, task_rows + max_rows)?;
-        let limits = JointBounds::from_model(model);
+        let limits = JointLimits::from_model(model);
         let mut step_bounds = limits.clone();
         for (r, j) in step_bounds.rate.iter_mut().zip(&model.joints) {
             *r = match j.motion.kind() {

@@ -4,9 +4,9 @@
 use crate::error::RedundancyError;
 use crate::oca::{Activation, OcaOptions, oca_task_value, push_oca_row};
 use crate::proximity::Proximity;
-use crate::reference::TaskSample;
 use crate::task::{ClikGains, MainTask, PoseError, push_main_task};
-use crate::wdls::{JointBounds, LimitOutcome, LimitPolicy, MAX_SYSTEM, Wdls};
+use crate::task_reference::TaskSample;
+use crate::wdls::{JointLimits, LimitOutcome, LimitPolicy, MAX_SYSTEM, Wdls};
 use crate::weights::{SiWeights, WdlsWeights, joint_metrics_into};
 use modex_kinematics::scene::{LinkDistance, Scene};
 use modex_kinematics::{Data, Model, jacobian_tip};
@@ -84,7 +84,7 @@ pub struct StepOutcome {
 pub struct Resolver {
     options: ResolverOptions,
     weights: SiWeights,
-    bounds: JointBounds,
+    bounds: JointLimits,
     wdls: Wdls,
     data: Data,
     activation: Activation,
@@ -117,7 +117,7 @@ impl Resolver {
         Ok(Self {
             options,
             weights,
-            bounds: JointBounds::from_model(model),
+            bounds: JointLimits::from_model(model),
             wdls,
             data: model.create_data(),
             activation: Activation::new(pairs),
@@ -148,7 +148,7 @@ impl Resolver {
 
     /// The joint limits applied (from the model).
     #[must_use]
-    pub fn bounds(&self) -> &JointBounds {
+    pub fn bounds(&self) -> &JointLimits {
         &self.bounds
     }
 
@@ -271,7 +271,7 @@ impl Resolver {
 
     /// One step of length `dt` from `q` towards `target`: θ̇ of eq. 19 with the CLIK command,
     /// the active obstacle rows, joint-limit clamping and velocity scaling. Read θ̇ from
-    /// [`Resolver::joint_velocity`]; integrate it with [`JointBounds::integrate`].
+    /// [`Resolver::joint_velocity`]; integrate it with [`JointLimits::integrate`].
     pub fn step(
         &mut self,
         model: &Model,

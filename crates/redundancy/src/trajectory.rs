@@ -2,8 +2,8 @@
 //! references q(t), q̇(t), q̈(t) at a fixed rate, with a per-step record.
 
 use crate::error::RedundancyError;
-use crate::reference::TaskReference;
 use crate::resolver::{Resolver, ResolverOptions};
+use crate::task_reference::TaskReference;
 use modex_kinematics::Model;
 use modex_kinematics::scene::Scene;
 use serde::Serialize;

@@ -35,7 +35,7 @@ const RANK_FLOOR: f64 = 1e-10;
 
 /// Position and velocity limits of every joint (SI), as the solver applies them.
 #[derive(Clone, Debug, PartialEq)]
-pub struct JointBounds {
+pub struct JointLimits {
     /// Lower position limits (m or rad; −∞ for continuous joints).
     pub lower: Vec<f64>,
     /// Upper position limits (m or rad; +∞ for continuous joints).
@@ -44,7 +44,7 @@ pub struct JointBounds {
     pub rate: Vec<f64>,
 }
 
-impl JointBounds {
+impl JointLimits {
     /// The model's position and velocity limits.
     #[must_use]
     pub fn from_model(model: &Model) -> Self {
@@ -397,7 +397,7 @@ impl Wdls {
     /// scaled free velocity that crosses a limit covers more than the distance to it.
     pub fn solve_bounded(
         &mut self,
-        bounds: &JointBounds,
+        bounds: &JointLimits,
         q: &[f64],
         dt: f64,
         policy: LimitPolicy,

@@ -19,17 +19,17 @@ use modex_kinematics::dissertation_7dof;
 use modex_kinematics::scene::{Obstacle, Scene};
 use modex_lie::{Se3, Twist, so3};
 use modex_redundancy::{
-    JointTrajectory, OcaOptions, ResolverOptions, SampledReference, TaskReference, TaskSample,
+    JointTrajectory, OcaOptions, ResolverOptions, SampledTaskReference, TaskReference, TaskSample,
     resolve,
 };
 
 const DT: f64 = 1e-3;
 const DURATION: f64 = 4.0;
 
-fn e9_reference() -> SampledReference {
+fn e9_reference() -> SampledTaskReference {
     let (start, goal) = (e9_start(), e9_goal());
     let axis_angle = so3::log(start.rotation.transpose() * goal.rotation);
-    SampledReference::from_fn(DURATION, DT, |t| {
+    SampledTaskReference::from_fn(DURATION, DT, |t| {
         let decay = (-t).exp();
         let lambda = 1.0 - decay;
         let p = goal.translation + (start.translation - goal.translation) * decay;

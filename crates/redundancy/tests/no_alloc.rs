@@ -80,7 +80,7 @@ fn wdls_oca_step_does_not_allocate() {
 fn least_squares_solve_does_not_allocate() {
     let model = Model::from_description(&defaults::hyper_chain(10)).unwrap();
     let n = model.nq();
-    let bounds = modex_redundancy::JointBounds::from_model(&model);
+    let bounds = modex_redundancy::JointLimits::from_model(&model);
     let mut wdls = Wdls::new(n, 32).unwrap();
     wdls.set_damping(1e-3).unwrap();
     let rows: Vec<Vec<f64>> = (0..32)

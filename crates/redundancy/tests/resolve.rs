@@ -12,15 +12,15 @@ use modex_kinematics::scene::{Obstacle, Scene};
 use modex_kinematics::{dissertation_7dof, tool_pose};
 use modex_lie::{Se3, Twist, so3};
 use modex_redundancy::{
-    JointTrajectory, MainTask, RedundancyError, Resolver, ResolverOptions, SampledReference,
+    JointTrajectory, MainTask, RedundancyError, Resolver, ResolverOptions, SampledTaskReference,
     TaskReference, TaskSample, resolve,
 };
 
 /// A straight-line, constant-rotation-rate move from the tool pose at `q0` over `duration`.
-fn line_reference(q0: &[f64], offset: DVec3, turn: DVec3, duration: f64) -> SampledReference {
+fn line_reference(q0: &[f64], offset: DVec3, turn: DVec3, duration: f64) -> SampledTaskReference {
     let model = dissertation_7dof();
     let start = tool_pose(&model, q0).unwrap();
-    SampledReference::from_fn(duration, 1e-3, |t| {
+    SampledTaskReference::from_fn(duration, 1e-3, |t| {
         let s = t / duration;
         TaskSample {
             pose: Se3::from_rotation_translation(
@@ -33,7 +33,7 @@ fn line_reference(q0: &[f64], offset: DVec3, turn: DVec3, duration: f64) -> Samp
     .unwrap()
 }
 
-fn run(reference: &SampledReference, q0: &[f64], options: ResolverOptions) -> JointTrajectory {
+fn run(reference: &SampledTaskReference, q0: &[f64], options: ResolverOptions) -> JointTrajectory {
     resolve(
         &dissertation_7dof(),
         &Scene::default(),

@@ -21,7 +21,7 @@ use modex_kinematics::{
 };
 use modex_lie::{Se3, Twist, so3};
 use modex_redundancy::{
-    JointBounds, LimitPolicy, LimitSwitches, MainTask, OcaOptions, Resolver, ResolverOptions,
+    JointLimits, LimitPolicy, LimitSwitches, MainTask, OcaOptions, Resolver, ResolverOptions,
     TaskSample, Wdls, WdlsWeights, oca_row,
 };
 
@@ -488,7 +488,7 @@ fn spec_check_19_activation_with_hysteresis_and_row_count() {
 #[test]
 fn spec_check_20_clamped_joint_gets_exactly_the_limit_velocity_and_the_rest_is_re_solved() {
     let model = dissertation_7dof();
-    let bounds = JointBounds::from_model(&model);
+    let bounds = JointLimits::from_model(&model);
     let mut data = model.create_data();
     let dt = 1e-3;
     // Draws whose free solution would cross the limit (the check proper), and of those the

@@ -5,9 +5,9 @@
 use crate::disturbance::Disturbance;
 use crate::error::{SimError, check_step};
 use crate::guard::{Divergence, DivergenceGuard};
+use crate::joint_reference::JointReference;
 use crate::metrics;
 use crate::plant::{Integrator, Plant};
-use crate::reference::JointReference;
 use modex_control::{ControlInput, Controller};
 use serde::{Deserialize, Serialize};
 

@@ -4,8 +4,8 @@
 use crate::closed_loop::{LoopOptions, RunReport, run_closed_loop};
 use crate::disturbance::SingleLinkDisturbance;
 use crate::error::SimError;
+use crate::joint_reference::CosineReference;
 use crate::plant::Plant;
-use crate::reference::CosineReference;
 use modex_control::{
     BelbicSmcLawAParams, BelbicSmcLawBParams, ControllerParams, LqrParams, SmcParams,
 };

@@ -6,12 +6,12 @@ pub mod disturbance;
 pub mod e8;
 pub mod error;
 pub mod guard;
+pub mod joint_reference;
 pub mod linearisation;
 pub mod metrics;
 pub mod mission;
 pub mod monte_carlo;
 pub mod plant;
-pub mod reference;
 
 pub use adaptive::{AdaptiveOptions, AdaptiveReport, AdaptiveStatus, integrate_adaptive};
 pub use closed_loop::{
@@ -20,10 +20,10 @@ pub use closed_loop::{
 pub use disturbance::{CaseStudyDisturbance, Disturbance, NoDisturbance, SingleLinkDisturbance};
 pub use error::SimError;
 pub use guard::{Divergence, DivergenceGuard, preflight_step_check};
+pub use joint_reference::{CosineReference, JointReference, SampledJointReference};
 pub use linearisation::StepLinearisation;
 pub use mission::{
     Mission, MissionEvent, MissionFile, MissionObserver, MissionRun, MissionStep, NoObserver,
-    StepRecorder, Verdict, load_mission_file, run_mission,
+    StepRecorder, Verdict, load_mission_file, run_mission, run_mission_with,
 };
 pub use plant::{Integrator, Plant, PlantState};
-pub use reference::{CosineReference, JointReference, SampledReference};

@@ -208,7 +208,7 @@ fn a_controlled_case_study_tracks_and_reports_the_plant() {
 fn the_same_loop_runs_the_joint_reference_as_a_whole_trajectory_would() {
     // The controller between ticks sees the interpolated reference: the mission's closed loop
     // equals run_closed_loop on the kinematic mission's sampled reference, bit for bit.
-    use modex_sim::{LoopOptions, Plant, SampledReference, run_closed_loop};
+    use modex_sim::{LoopOptions, Plant, SampledJointReference, run_closed_loop};
     let f = mission_file(&case_study_text());
     let mut controlled = f.missions[0].clone();
     controlled.duration = 0.05;
@@ -217,7 +217,7 @@ fn the_same_loop_runs_the_joint_reference_as_a_whole_trajectory_would() {
     let mut rec = StepRecorder::every(1);
     run_mission(&kin, &mut rec).unwrap();
     let steps = rec.finish();
-    let reference = SampledReference::new(
+    let reference = SampledJointReference::new(
         1e-3,
         steps.iter().map(|s| s.q_reference.clone()).collect(),
         steps.iter().map(|s| s.qd_reference.clone()).collect(),

@@ -105,11 +105,12 @@ fn a_run_is_deterministic_and_resumes_bit_identically() {
     )
     .expect("valid run");
     let saved_plant = plant.state();
-    let saved_controller = modex_control::Controller::save_state(&smc);
+    let saved_controller = modex_control::TunableController::save_state(&smc);
     let mut plant2 = Plant::new(&truth, &[0.0; 3], &[0.0; 3]).expect("valid");
     plant2.restore(&saved_plant).expect("same model");
     let mut smc2 = Smc::new(&nominal, SmcParams::e8()).expect("valid");
-    modex_control::Controller::restore_state(&mut smc2, &saved_controller).expect("same law");
+    modex_control::TunableController::restore_state(&mut smc2, &saved_controller)
+        .expect("same law");
     run_closed_loop(
         &mut plant2,
         &mut smc2,

@@ -20,7 +20,8 @@ use modex_planner::{
     RrtOptions, Scenario, TimingOptions, load_scenario, plan, reference_of, rrt_connect,
 };
 use modex_redundancy::{
-    JointTrajectory, OcaOptions, ResolverOptions, SampledReference, StepRecord, TaskSample, resolve,
+    JointTrajectory, OcaOptions, ResolverOptions, SampledTaskReference, StepRecord, TaskSample,
+    resolve,
 };
 use modex_sim::mission::{EventKind, Mission, StepRecorder};
 use modex_sim::{load_mission_file, run_mission};
@@ -787,7 +788,7 @@ fn resolver_options(s: &Scenario, oca: bool) -> ResolverOptions {
 fn trajectory_run(
     s: &Scenario,
     scene: &Scene,
-    reference: &SampledReference,
+    reference: &SampledTaskReference,
     kind: &'static str,
     oca: bool,
 ) -> Result<Motion, String> {
@@ -824,8 +825,8 @@ fn trajectory_run(
 
 /// The smoothed timed reference sampled at [`IK_DT`] over [0, duration], at rest at the goal
 /// after its end.
-fn timed_reference(reference: &Reference, duration: f64) -> Result<SampledReference, String> {
-    SampledReference::from_fn(duration, IK_DT, |t| {
+fn timed_reference(reference: &Reference, duration: f64) -> Result<SampledTaskReference, String> {
+    SampledTaskReference::from_fn(duration, IK_DT, |t| {
         let r = reference.sample(t);
         TaskSample {
             pose: Se3::from_rotation_translation(r.rotation, r.position),
@@ -837,12 +838,12 @@ fn timed_reference(reference: &Reference, duration: f64) -> Result<SampledRefere
 
 /// The planner's own 1 ms path (p_d, R_d, ṗ_d, ω_d), as the SPEC prototype fed it to the IK;
 /// held at its last sample once it ends.
-fn native_reference(path: &[PathSample], duration: f64) -> Result<SampledReference, String> {
+fn native_reference(path: &[PathSample], duration: f64) -> Result<SampledTaskReference, String> {
     let dt = path
         .get(1)
         .map_or(IK_DT, |s| s.time - path[0].time)
         .max(1e-9);
-    SampledReference::from_fn(duration, IK_DT, |t| {
+    SampledTaskReference::from_fn(duration, IK_DT, |t| {
         let k = ((t / dt).round() as usize).min(path.len() - 1);
         let p = &path[k];
         let velocity = if k + 1 == path.len() {

@@ -18,7 +18,7 @@
 //! How the stages are timed (SPEC E9): the joint reference at tick k is the resolver's q_k and
 //! q̇_k, with q̈_k the central difference of q̇ (one-sided at both ends, see
 //! [`modex_redundancy::trajectory::acceleration_stencil`]); between ticks the controller sees
-//! it linearly interpolated, exactly as [`crate::SampledReference`] would. So the resolver runs
+//! it linearly interpolated, exactly as [`crate::SampledJointReference`] would. So the resolver runs
 //! two ticks ahead of the plant (q̈ at the end of an interval needs q̇ one tick later). The
 //! sensors read either the resolved configuration (`SenseAt::Reference`, SPEC E9's kinematic
 //! pipeline) or the plant's measured one (`SenseAt::Plant`: what a real arm's sensors see; it
@@ -34,7 +34,7 @@ mod run;
 mod window;
 
 pub use file::{MissionFile, load_mission_file, parse_mission_file};
-pub use run::run_mission;
+pub use run::{run_mission, run_mission_with};
 
 use crate::guard::{Divergence, DivergenceGuard};
 use crate::plant::Integrator;

@@ -507,6 +507,40 @@ pub fn run_mission(
     mission: &Mission,
     observer: &mut dyn MissionObserver,
 ) -> Result<MissionRun, SimError> {
+    run(mission, None, observer)
+}
+
+/// [`run_mission`] with a controller of the caller's own in place of the one
+/// `mission.control.params` would build: any [`Controller`], a law written outside
+/// `modex-control` included, runs the same loop. The mission must have a control setup (its
+/// plant, disturbance and rates; its `params` are not used) and the controller one joint per
+/// joint of the robot.
+pub fn run_mission_with(
+    mission: &Mission,
+    controller: Box<dyn Controller>,
+    observer: &mut dyn MissionObserver,
+) -> Result<MissionRun, SimError> {
+    if mission.control.is_none() {
+        return Err(SimError::InvalidMission {
+            field: "control".into(),
+            problem: "a controller was given, but the mission has no control setup (no plant to run it on)".into(),
+        });
+    }
+    if controller.dof() != mission.model.nq() {
+        return Err(SimError::DimensionMismatch {
+            what: "controller joints",
+            expected: mission.model.nq(),
+            got: controller.dof(),
+        });
+    }
+    run(mission, Some(controller), observer)
+}
+
+fn run(
+    mission: &Mission,
+    mut own_controller: Option<Box<dyn Controller>>,
+    observer: &mut dyn MissionObserver,
+) -> Result<MissionRun, SimError> {
     check_mission(mission)?;
     let m = mission;
     let model = &m.model;
@@ -579,7 +613,10 @@ pub fn run_mission(
             }
             // SPEC E9: the plant starts at q_d(0) with zero velocity.
             let plant = Plant::new(truth, &m.start_q, &vec![0.0; n])?;
-            let controller = c.params.build(model)?;
+            let controller: Box<dyn Controller> = match own_controller.take() {
+                Some(own) => own,
+                None => c.params.build(model)?,
+            };
             let closed_loop = ClosedLoop::new(&plant, controller.dof(), n, &options)?;
             Some(Controlled {
                 plant,

@@ -1,8 +1,8 @@
 //! The last few rows of a joint reference produced tick by tick: what the closed loop between
-//! two ticks reads, interpolated exactly as [`crate::SampledReference`] interpolates a whole
+//! two ticks reads, interpolated exactly as [`crate::SampledJointReference`] interpolates a whole
 //! trajectory, so a mission's controller sees the same reference bit for bit.
 
-use crate::reference::JointReference;
+use crate::joint_reference::JointReference;
 
 /// Rows kept: the interval [t_k, t_{k+1}) reads rows k and k+1, and row k − 1 when t/dt
 /// rounds just below k; row k + 2 holds the q̇ that q̈_{k+1} needs.

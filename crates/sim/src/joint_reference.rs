@@ -53,7 +53,7 @@ impl JointReference for CosineReference {
 /// A reference sampled at a fixed period (e.g. the IK output at 1 kHz), linearly
 /// interpolated in between and held at its ends (SPEC E9).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct SampledReference {
+pub struct SampledJointReference {
     /// Sample period (s).
     pub period: f64,
     /// Row k: q_d at t = k·period.
@@ -64,7 +64,7 @@ pub struct SampledReference {
     pub qdd: Vec<Vec<f64>>,
 }
 
-impl SampledReference {
+impl SampledJointReference {
     /// Checks sizes and finiteness: at least one row, equal row lengths, positive period.
     pub fn new(
         period: f64,
@@ -96,7 +96,7 @@ impl SampledReference {
     }
 }
 
-impl JointReference for SampledReference {
+impl JointReference for SampledJointReference {
     fn dof(&self) -> usize {
         self.q.first().map_or(0, Vec::len)
     }

@@ -2,7 +2,7 @@
 //!
 //! A reference is anything that answers "desired tool pose and tool velocity at time t" on
 //! [0, T]: implement [`TaskReference`] (the planner's timed path can do so directly), or
-//! sample it into a [`SampledReference`] at a fixed period. Velocities are (ṗ_d, ω_d): the
+//! sample it into a [`SampledTaskReference`] at a fixed period. Velocities are (ṗ_d, ω_d): the
 //! tool-tip linear velocity and the angular velocity, both in world axes — the quantities J_t
 //! maps q̇ to. The resolver adds the CLIK correction itself, so ω_d need not be exact for the
 //! resolved motion to converge, but a consistent one removes the lag.
@@ -15,12 +15,12 @@ use modex_lie::{Se3, so3};
 /// positions and velocities are interpolated linearly and orientations along the geodesic
 /// R_k exp(s log(R_kᵀ R_{k+1})).
 #[derive(Clone, Debug, PartialEq)]
-pub struct SampledReference {
+pub struct SampledTaskReference {
     dt: f64,
     samples: Vec<TaskSample>,
 }
 
-impl SampledReference {
+impl SampledTaskReference {
     /// Checks the period (> 0), that there is at least one sample, and every sample.
     pub fn new(dt: f64, samples: Vec<TaskSample>) -> Result<Self, RedundancyError> {
         if !(dt.is_finite() && dt > 0.0) {
@@ -79,7 +79,7 @@ impl SampledReference {
     }
 }
 
-impl TaskReference for SampledReference {
+impl TaskReference for SampledTaskReference {
     fn duration(&self) -> f64 {
         self.dt * (self.samples.len() - 1) as f64
     }
@@ -115,7 +115,7 @@ mod tests {
             pose: Se3::from_rotation_translation(so3::rot_z(0.2), DVec3::new(0.1, 0.0, 0.0)),
             velocity: Twist::new(DVec3::X, DVec3::ZERO),
         };
-        let r = SampledReference::new(0.5, vec![a, b]).unwrap();
+        let r = SampledTaskReference::new(0.5, vec![a, b]).unwrap();
         assert_eq!(r.duration(), 0.5);
         let m = r.sample(0.25);
         assert!((m.pose.translation.x - 0.05).abs() < 1e-15);
@@ -127,13 +127,13 @@ mod tests {
 
     #[test]
     fn rejects_bad_samples() {
-        assert!(SampledReference::new(0.0, vec![TaskSample::hold(Se3::IDENTITY)]).is_err());
-        assert!(SampledReference::new(0.1, vec![]).is_err());
+        assert!(SampledTaskReference::new(0.0, vec![TaskSample::hold(Se3::IDENTITY)]).is_err());
+        assert!(SampledTaskReference::new(0.1, vec![]).is_err());
         let mut s = TaskSample::hold(Se3::IDENTITY);
         s.pose.translation.x = f64::NAN;
-        assert!(SampledReference::new(0.1, vec![s]).is_err());
+        assert!(SampledTaskReference::new(0.1, vec![s]).is_err());
         let mut s = TaskSample::hold(Se3::IDENTITY);
         s.pose.rotation.x_axis.x = 2.0;
-        assert!(SampledReference::new(0.1, vec![s]).is_err());
+        assert!(SampledTaskReference::new(0.1, vec![s]).is_err());
     }
 }
