@@ -33,20 +33,7 @@ impl ControlInput<'_> {
             ("qd_desired", self.qd_desired),
             ("qdd_desired", self.qdd_desired),
         ] {
-            if x.len() != dof {
-                return Err(ControlError::DimensionMismatch {
-                    what,
-                    expected: dof,
-                    got: x.len(),
-                });
-            }
-            if let Some(index) = modex_lie::finite::first_non_finite(x) {
-                return Err(ControlError::NotFinite {
-                    what,
-                    index,
-                    value: x[index],
-                });
-            }
+            crate::validate::input_vector(what, x, dof)?;
         }
         if !(self.sample_time > 0.0) || !self.sample_time.is_finite() {
             return Err(ControlError::InvalidSampleTime {

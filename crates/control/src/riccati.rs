@@ -157,20 +157,7 @@ impl Care {
             ("care.q", q, m * m),
             ("care.r", r, p * p),
         ] {
-            if x.len() != len {
-                return Err(ControlError::DimensionMismatch {
-                    what,
-                    expected: len,
-                    got: x.len(),
-                });
-            }
-            if let Some(index) = modex_lie::finite::first_non_finite(x) {
-                return Err(ControlError::NotFinite {
-                    what,
-                    index,
-                    value: x[index],
-                });
-            }
+            crate::validate::input_vector(what, x, len)?;
         }
         self.r_inv_bt_from(b, r)?;
         self.hamiltonian(a, b, q);

@@ -80,3 +80,22 @@ pub(crate) fn state_vector(
     }
     Ok(())
 }
+
+/// An input vector of `len` finite entries (a control sample's q, a Riccati equation's A, …).
+pub(crate) fn input_vector(what: &'static str, x: &[f64], len: usize) -> Result<(), ControlError> {
+    if x.len() != len {
+        return Err(ControlError::DimensionMismatch {
+            what,
+            expected: len,
+            got: x.len(),
+        });
+    }
+    if let Some(index) = modex_lie::finite::first_non_finite(x) {
+        return Err(ControlError::NotFinite {
+            what,
+            index,
+            value: x[index],
+        });
+    }
+    Ok(())
+}
