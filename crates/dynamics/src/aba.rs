@@ -8,10 +8,10 @@
 //! over it, so the axis is a constant inside: no further branches on the kind, and the sparse
 //! S, Sᵀ and V × S are written out.
 
-use crate::articulated::ArticulatedInertia;
-use crate::data::{Data, check_lengths};
+use crate::articulated::{ArticulatedFrame, ArticulatedInertia};
+use crate::data::{Data, StoredFrame, check_lengths};
 use crate::error::DynamicsError;
-use crate::motion::{self, Axis, AxisTransform, JointFrame, with_axis};
+use crate::motion::{self, Axis, AxisTransform, with_axis};
 use crate::rnea::{base_acceleration, check};
 use modex_kinematics::Model;
 use modex_lie::{Se3, Twist, Wrench};
@@ -77,7 +77,7 @@ fn check_aba_lengths(model: &Model, data: &Data, inputs: [&[f64]; 3]) -> Result<
 }
 
 #[inline(always)]
-fn aba_with<X: JointFrame>(
+fn aba_with<X: ArticulatedFrame + StoredFrame>(
     model: &Model,
     data: &mut Data,
     q: &[f64],
@@ -92,7 +92,12 @@ fn aba_with<X: JointFrame>(
 
 /// Pass 1, base to tip: [`velocity_step`] at each joint.
 #[inline(always)]
-fn velocity_pass<X: JointFrame>(model: &Model, data: &mut Data, q: &[f64], qd: &[f64]) {
+fn velocity_pass<X: ArticulatedFrame + StoredFrame>(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    qd: &[f64],
+) {
     let mut v = Twist::ZERO;
     for (i, j) in model.joints.iter().enumerate() {
         v = with_axis!(
@@ -105,7 +110,7 @@ fn velocity_pass<X: JointFrame>(model: &Model, data: &mut Data, q: &[f64], qd: &
 /// Pass 2, tip to base: [`articulated_step`] at each joint. The chain is serial, so what body
 /// i passes to its parent is carried in locals.
 #[inline(always)]
-fn articulated_pass<X: JointFrame>(
+fn articulated_pass<X: ArticulatedFrame + StoredFrame>(
     model: &Model,
     data: &mut Data,
     tau: &[f64],
@@ -122,7 +127,7 @@ fn articulated_pass<X: JointFrame>(
 
 /// Pass 3, base to tip: [`acceleration_step`] at each joint.
 #[inline(always)]
-fn acceleration_pass<X: JointFrame>(model: &Model, data: &mut Data) {
+fn acceleration_pass<X: ArticulatedFrame + StoredFrame>(model: &Model, data: &mut Data) {
     let mut a = base_acceleration(model, true);
     for i in 0..model.nq() {
         a = with_axis!(model.joints[i].motion, acceleration_step::<X>(data, i, &a));
@@ -133,7 +138,7 @@ fn acceleration_pass<X: JointFrame>(model: &Model, data: &mut Data) {
 /// V_i = Ad_{X⁻¹} V_{i−1} + S_i q̇_i, the velocity product c_i = V_i × S_i q̇_i (into
 /// `data.acceleration`) and the bias wrench p_i = −ad*_{V_i}(I_i V_i). Returns V_i.
 #[inline(always)]
-fn velocity_step<X: JointFrame, A: Axis>(
+fn velocity_step<X: ArticulatedFrame + StoredFrame, A: Axis>(
     data: &mut Data,
     i: usize,
     placement: &Se3,
@@ -155,7 +160,7 @@ fn velocity_step<X: JointFrame, A: Axis>(
 /// pass 3), and what body i passes to its parent, in the parent's frame:
 /// I^a_i = I^A_i − U_i U_iᵀ/D_i and p^a_i = p^A_i + I^a_i c_i + U_i u_i/D_i.
 #[inline(always)]
-fn articulated_step<X: JointFrame, A: Axis>(
+fn articulated_step<X: ArticulatedFrame + StoredFrame, A: Axis>(
     data: &mut Data,
     i: usize,
     tau: f64,
@@ -206,7 +211,7 @@ pub(crate) fn articulated_inertias(
 }
 
 #[inline(always)]
-fn articulated_inertias_with<X: JointFrame>(
+fn articulated_inertias_with<X: ArticulatedFrame + StoredFrame>(
     model: &Model,
     data: &mut Data,
     q: &[f64],
@@ -229,13 +234,18 @@ fn articulated_inertias_with<X: JointFrame>(
 
 /// f_{i−1,i}(q_i) into the data's frame buffer.
 #[inline(always)]
-fn frame_step<X: JointFrame, A: Axis>(data: &mut Data, i: usize, placement: &Se3, q: f64) {
+fn frame_step<X: ArticulatedFrame + StoredFrame, A: Axis>(
+    data: &mut Data,
+    i: usize,
+    placement: &Se3,
+    q: f64,
+) {
     X::build_axis::<A>(placement, q).store(data, i);
 }
 
 /// [`articulated_step`] without p^A_i: I^A_i, U_i/D_i, 1/D_i and I^a_i in the parent's frame.
 #[inline(always)]
-fn inertia_step<X: JointFrame, A: Axis>(
+fn inertia_step<X: ArticulatedFrame + StoredFrame, A: Axis>(
     data: &mut Data,
     i: usize,
     from_child: &mut ArticulatedInertia,
@@ -261,7 +271,11 @@ fn inertia_step<X: JointFrame, A: Axis>(
 /// Pass 3 at joint i: q̈_i = (u_i − U_iᵀ a′_i)/D_i with a′_i = Ad_{X⁻¹} a_{i−1} + c_i, and
 /// a_i = a′_i + S_i q̈_i (into `data.acceleration`). Returns a_i.
 #[inline(always)]
-fn acceleration_step<X: JointFrame, A: Axis>(data: &mut Data, i: usize, a_parent: &Twist) -> Twist {
+fn acceleration_step<X: ArticulatedFrame + StoredFrame, A: Axis>(
+    data: &mut Data,
+    i: usize,
+    a_parent: &Twist,
+) -> Twist {
     let x = X::load(data, i);
     data.parent_from_joint[i] = x.se3_axis::<A>();
     let a = motion::inverse_act_axis::<X, A>(&x, a_parent) + data.acceleration[i];

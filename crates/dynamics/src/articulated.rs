@@ -3,7 +3,7 @@
 //! the joint column U = I S (a column of the 6×6 matrix for an axis-aligned joint), the rank-1
 //! update I − U Uᵀ/D, the rotation about a coordinate axis and the change of origin.
 
-use crate::motion::{Axis, JointFrame};
+use crate::motion::{Axis, AxisTransform, JointFrame};
 use glam::{DMat3, DVec3};
 use modex_lie::inertia::OriginInertia;
 use modex_lie::{Mat6, Se3, Twist, Wrench};
@@ -400,7 +400,7 @@ impl ArticulatedInertia {
     /// (no rotation for a prismatic joint, the zero column kept for a revolute one), then move
     /// the origin by X's translation.
     #[inline(always)]
-    pub(crate) fn reduced_in_parent_axis<X: JointFrame, A: Axis>(&self, x: &X) -> Self {
+    pub(crate) fn reduced_in_parent_axis<X: ArticulatedFrame, A: Axis>(&self, x: &X) -> Self {
         x.rotate_reduced_axis::<A>(self).translated(x.translation())
     }
 
@@ -410,6 +410,33 @@ impl ArticulatedInertia {
         self.a += o.a;
         self.b += o.b;
         self.d += o.d;
+    }
+}
+
+/// A joint frame that carries a reduced articulated inertia into its parent's axes (kept here,
+/// beside the inertia, so the joint-frame code needs nothing of articulated inertias).
+pub(crate) trait ArticulatedFrame: JointFrame {
+    /// The blocks of the reduced articulated inertia I^a of a joint of kind `A` (one that
+    /// annihilates S, from [`ArticulatedInertia::sub_rank_one`]) conjugated by R.
+    fn rotate_reduced_axis<A: Axis>(&self, ia: &ArticulatedInertia) -> ArticulatedInertia;
+}
+
+impl ArticulatedFrame for AxisTransform {
+    #[inline(always)]
+    fn rotate_reduced_axis<A: Axis>(&self, ia: &ArticulatedInertia) -> ArticulatedInertia {
+        if A::PRISMATIC {
+            *ia
+        } else {
+            let (c, s) = self.cos_sin();
+            ia.reduced_rotated_about_joint(A::PLANE, c, s)
+        }
+    }
+}
+
+impl ArticulatedFrame for Se3 {
+    #[inline(always)]
+    fn rotate_reduced_axis<A: Axis>(&self, ia: &ArticulatedInertia) -> ArticulatedInertia {
+        ia.rotated(&self.rotation)
     }
 }
 

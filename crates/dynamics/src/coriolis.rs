@@ -8,24 +8,13 @@
 //! beyond each joint make it O(n²) with a dozen flops per entry.
 
 use crate::crba::world_pass;
-use crate::data::Data;
+use crate::data::{CoriolisBlocks, Data};
 use crate::error::DynamicsError;
 use crate::rnea::check;
 use glam::{DMat3, DVec3};
 use modex_kinematics::Model;
 use modex_lie::inertia::OriginInertia;
 use modex_lie::{Twist, Wrench, hat};
-
-/// B(V) = ½[(V×*) I − I (V×) + (I V)×̄*] in (v, ω) blocks. Its top-left block is zero and its
-/// off-diagonal blocks are skew, B = [[0, â], [b̂, D]]; with h = m c, f = I V:
-/// a = ½(h × ω − m v − f_lin), b = ½(m v − h × ω − f_lin),
-/// D = ½(2(h·v) I − h vᵀ − v hᵀ + ω̂Ī − Īω̂ − f̂_ang).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub(crate) struct CoriolisBlocks {
-    a: DVec3,
-    b: DVec3,
-    d: DMat3,
-}
 
 impl CoriolisBlocks {
     #[inline(always)]

@@ -2,7 +2,7 @@
 //! column is F_i = I^c_i s_i and M_ij = s_jᵀ F_i, so the O(n²) part is six multiply–adds per
 //! entry. Also the Cholesky factor of M and M⁻¹ applied to a vector.
 
-use crate::data::Data;
+use crate::data::{Data, StoredFrame};
 use crate::error::DynamicsError;
 use crate::motion::{self, AxisTransform, JointFrame, inertia_in_parent};
 use crate::rnea::check;
@@ -106,7 +106,7 @@ fn crba_passes / crba_passes_baseline(model: &Model, data: &mut Data, q: &[f64],
 }
 
 #[inline(always)]
-fn crba_body_frames<X: JointFrame>(model: &Model, data: &mut Data, q: &[f64]) {
+fn crba_body_frames<X: JointFrame + StoredFrame>(model: &Model, data: &mut Data, q: &[f64]) {
     let n = model.nq();
     for (i, j) in model.joints.iter().enumerate() {
         X::build(&j.parent_from_joint, j.motion, q[i]).store(data, i);

@@ -2,6 +2,8 @@
 
 pub use crate::articulated::ArticulatedInertia;
 use crate::error::DynamicsError;
+use crate::motion::AxisTransform;
+use glam::{DMat3, DVec3};
 use modex_kinematics::Model;
 use modex_lie::inertia::OriginInertia;
 use modex_lie::{Se3, Twist, Wrench};
@@ -43,7 +45,7 @@ pub struct Data {
     /// Written by `aba_derivatives`: ∂q̈/∂q̇, n×n row-major.
     pub dqdd_dqd: Vec<f64>,
     /// f_{i−1,i} in axis-specialised form (translation placements only).
-    pub(crate) axis_transform: Vec<crate::motion::AxisTransform>,
+    pub(crate) axis_transform: Vec<AxisTransform>,
     /// Rigid-body inertias in origin form, in each body's frame (copied from the model).
     pub(crate) body_inertia: Vec<OriginInertia>,
     /// Composite or world-frame inertias (scratch).
@@ -57,7 +59,7 @@ pub struct Data {
     /// 1/D_i (scratch of `aba`, read by `minverse`).
     pub(crate) inv_d: Vec<f64>,
     /// Per-joint world-frame terms of the derivatives (scratch of `rnea_derivatives`).
-    pub(crate) derivative_terms: Vec<crate::derivatives::JointTerms>,
+    pub(crate) derivative_terms: Vec<JointTerms>,
     /// U_i/D_i in world coordinates (scratch of `minverse`).
     pub(crate) u_over_d_world: Vec<Wrench>,
     /// Per-column wrenches and twists of the articulated solves (scratch of `minverse`).
@@ -69,7 +71,7 @@ pub struct Data {
     /// World-frame twists, their screw derivatives and B(V) matrices (scratch of `coriolis_matrix`).
     pub(crate) world_scratch: Vec<(Twist, Twist)>,
     /// Per-body and composite B(V) blocks (scratch of `coriolis_matrix`).
-    pub(crate) coriolis_blocks: Vec<crate::coriolis::CoriolisBlocks>,
+    pub(crate) coriolis_blocks: Vec<CoriolisBlocks>,
 }
 
 impl Data {
@@ -96,7 +98,7 @@ impl Data {
             axis_transform: model
                 .joints
                 .iter()
-                .map(|j| crate::motion::AxisTransform::new(&j.parent_from_joint, j.motion, 0.0))
+                .map(|j| AxisTransform::new(&j.parent_from_joint, j.motion, 0.0))
                 .collect(),
             body_inertia: model
                 .joints
@@ -108,13 +110,13 @@ impl Data {
             u_over_d: vec![Wrench::ZERO; n],
             qdd_free: vec![0.0; n],
             inv_d: vec![0.0; n],
-            derivative_terms: vec![crate::derivatives::JointTerms::default(); n],
+            derivative_terms: vec![JointTerms::default(); n],
             u_over_d_world: vec![Wrench::ZERO; n],
             column_wrench: vec![Wrench::ZERO; n],
             column_twist: vec![Twist::ZERO; n],
             screw_world: vec![Twist::ZERO; n],
             world_scratch: vec![(Twist::ZERO, Twist::ZERO); n],
-            coriolis_blocks: vec![crate::coriolis::CoriolisBlocks::default(); n],
+            coriolis_blocks: vec![CoriolisBlocks::default(); n],
         }
     }
 
@@ -191,5 +193,63 @@ pub(crate) fn check_lengths<const K: usize>(
             got,
         }
         .into()),
+    }
+}
+
+/// B(V) = ½[(V×*) I − I (V×) + (I V)×̄*] in (v, ω) blocks. Its top-left block is zero and its
+/// off-diagonal blocks are skew, B = [[0, â], [b̂, D]]; with h = m c, f = I V:
+/// a = ½(h × ω − m v − f_lin), b = ½(m v − h × ω − f_lin),
+/// D = ½(2(h·v) I − h vᵀ − v hᵀ + ω̂Ī − Īω̂ − f̂_ang).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct CoriolisBlocks {
+    pub(crate) a: DVec3,
+    pub(crate) b: DVec3,
+    pub(crate) d: DMat3,
+}
+
+/// Per joint k, the world-frame terms the O(n²) fills read.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct JointTerms {
+    /// ṡ_k = V_{k−1} × s_k, the rate of the screw.
+    pub(crate) sdot: Twist,
+    /// c_k = A_{k−1} × s_k − ṡ_k × V_{k−1}: how turning joint k changes the accelerations
+    /// beyond it, besides carrying them along.
+    pub(crate) c: Twist,
+    /// f_k, then (after the composites) F_k = Σ_{i≥k} f_i.
+    pub(crate) force: Wrench,
+    /// w_k with ∂τ_j/∂q_k = s_jᵀ w_k for j < k.
+    pub(crate) upper_dq: Wrench,
+    /// w′_k with ∂τ_j/∂q̇_k = s_jᵀ w′_k for j < k.
+    pub(crate) upper_dqd: Wrench,
+}
+
+/// Where each joint-frame representation is kept in [`Data`] between an algorithm's passes (kept
+/// here, so the joint-frame code needs nothing of `Data`).
+pub(crate) trait StoredFrame: Copy {
+    /// Stores it in the data's buffer for joint i.
+    fn store(self, data: &mut Data, i: usize);
+    /// Reads it back.
+    fn load(data: &Data, i: usize) -> Self;
+}
+
+impl StoredFrame for AxisTransform {
+    #[inline(always)]
+    fn store(self, data: &mut Data, i: usize) {
+        data.axis_transform[i] = self;
+    }
+    #[inline(always)]
+    fn load(data: &Data, i: usize) -> Self {
+        data.axis_transform[i]
+    }
+}
+
+impl StoredFrame for Se3 {
+    #[inline(always)]
+    fn store(self, data: &mut Data, i: usize) {
+        data.parent_from_joint[i] = self;
+    }
+    #[inline(always)]
+    fn load(data: &Data, i: usize) -> Self {
+        data.parent_from_joint[i]
     }
 }

@@ -31,34 +31,17 @@
 //! M(q) q̈ + h(q, q̇) = τ: ∂q̈/∂x = −M⁻¹ ∂τ/∂x at q̈ = ABA(q, q̇, τ), with M⁻¹ from the
 //! articulated factorisation (`minverse`).
 
-use crate::coriolis::CoriolisBlocks;
 use crate::crba::world_pass;
-use crate::data::Data;
+use crate::data::{CoriolisBlocks, Data, JointTerms};
 use crate::error::DynamicsError;
 use crate::minverse::{ArticulatedFactor, inverse_from_articulated, solve_negated};
 use crate::rnea::check;
 use glam::DVec3;
 use modex_kinematics::Model;
-use modex_lie::{Twist, Wrench};
+use modex_lie::Twist;
 
 /// What [`aba_derivatives`] returns: (∂q̈/∂q, ∂q̈/∂q̇, M⁻¹), each n×n row-major.
 pub type AbaDerivatives<'d> = (&'d [f64], &'d [f64], &'d [f64]);
-
-/// Per joint k, the world-frame terms the O(n²) fills read.
-#[derive(Clone, Copy, Debug, Default)]
-pub(crate) struct JointTerms {
-    /// ṡ_k = V_{k−1} × s_k, the rate of the screw.
-    sdot: Twist,
-    /// c_k = A_{k−1} × s_k − ṡ_k × V_{k−1}: how turning joint k changes the accelerations
-    /// beyond it, besides carrying them along.
-    c: Twist,
-    /// f_k, then (after the composites) F_k = Σ_{i≥k} f_i.
-    force: Wrench,
-    /// w_k with ∂τ_j/∂q_k = s_jᵀ w_k for j < k.
-    upper_dq: Wrench,
-    /// w′_k with ∂τ_j/∂q̇_k = s_jᵀ w′_k for j < k.
-    upper_dqd: Wrench,
-}
 
 /// ∂τ/∂q and ∂τ/∂q̇ of inverse dynamics τ = RNEA(q, q̇, q̈) (∂τ/∂q̈ is M, from `crba`), n×n
 /// row-major with entry (i, j) = ∂τ_i/∂q_j. Writes `data.dtau_dq`, `data.dtau_dqd` and

@@ -1,6 +1,5 @@
 //! Sparse motion subspaces of axis-aligned joints: S q̇ and Sᵀ F without 6-vector products.
 
-use crate::articulated::ArticulatedInertia;
 use glam::DVec3;
 use modex_kinematics::JointMotion;
 use modex_lie::{Se3, Twist, Wrench};
@@ -70,7 +69,7 @@ pub(crate) trait Axis {
     /// ad_V (S x) = V × S x, the velocity-product term of a joint moving at rate x: for a
     /// revolute joint (v × x e_K, ω × x e_K), for a prismatic one (ω × x e_K, 0). Both parts
     /// are exactly zero along e_K (and the angular part of a prismatic joint's term), which
-    /// [`ArticulatedInertia::apply_velocity_product`] relies on.
+    /// `ArticulatedInertia::apply_velocity_product` relies on.
     #[inline(always)]
     fn velocity_product(v: &Twist, x: f64) -> Twist {
         if Self::PRISMATIC {
@@ -194,6 +193,14 @@ pub(crate) struct AxisTransform {
     pub(crate) p: DVec3,
 }
 
+impl AxisTransform {
+    /// (cos q, sin q) of the rotation about the joint axis (1, 0 for a prismatic joint).
+    #[inline(always)]
+    pub(crate) fn cos_sin(&self) -> (f64, f64) {
+        (self.c, self.s)
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum AxisKind {
     RotX,
@@ -299,15 +306,8 @@ pub(crate) trait JointFrame: Copy {
     fn rotate_back_axis<A: Axis>(&self, v: DVec3) -> DVec3;
     /// As an `Se3`, for a joint of kind `A`.
     fn se3_axis<A: Axis>(&self) -> Se3;
-    /// The blocks of the reduced articulated inertia I^a of a joint of kind `A` (one that
-    /// annihilates S, from `ArticulatedInertia::sub_rank_one`) conjugated by R.
-    fn rotate_reduced_axis<A: Axis>(&self, ia: &ArticulatedInertia) -> ArticulatedInertia;
     /// The translation p.
     fn translation(&self) -> DVec3;
-    /// Stores it in the data's buffer for joint i.
-    fn store(self, data: &mut crate::data::Data, i: usize);
-    /// Reads it back.
-    fn load(data: &crate::data::Data, i: usize) -> Self;
 }
 
 impl JointFrame for AxisTransform {
@@ -372,24 +372,8 @@ impl JointFrame for AxisTransform {
         Se3::from_rotation_translation(r, self.p)
     }
     #[inline(always)]
-    fn rotate_reduced_axis<A: Axis>(&self, ia: &ArticulatedInertia) -> ArticulatedInertia {
-        if A::PRISMATIC {
-            *ia
-        } else {
-            ia.reduced_rotated_about_joint(A::PLANE, self.c, self.s)
-        }
-    }
-    #[inline(always)]
     fn translation(&self) -> DVec3 {
         self.p
-    }
-    #[inline(always)]
-    fn store(self, data: &mut crate::data::Data, i: usize) {
-        data.axis_transform[i] = self;
-    }
-    #[inline(always)]
-    fn load(data: &crate::data::Data, i: usize) -> Self {
-        data.axis_transform[i]
     }
 }
 
@@ -427,20 +411,8 @@ impl JointFrame for Se3 {
         *self
     }
     #[inline(always)]
-    fn rotate_reduced_axis<A: Axis>(&self, ia: &ArticulatedInertia) -> ArticulatedInertia {
-        ia.rotated(&self.rotation)
-    }
-    #[inline(always)]
     fn translation(&self) -> DVec3 {
         self.translation
-    }
-    #[inline(always)]
-    fn store(self, data: &mut crate::data::Data, i: usize) {
-        data.parent_from_joint[i] = self;
-    }
-    #[inline(always)]
-    fn load(data: &crate::data::Data, i: usize) -> Self {
-        data.parent_from_joint[i]
     }
 }
 

@@ -1,7 +1,7 @@
 //! Recursive Newton–Euler on SE(3) (dissertation eqs. 35–37 as corrected in SPEC §2.7;
 //! Park–Bobrow–Ploen), in body frames and (v, ω) order.
 
-use crate::data::{Data, check_lengths};
+use crate::data::{Data, StoredFrame, check_lengths};
 use crate::error::DynamicsError;
 use crate::motion::{self, Axis, AxisTransform, JointFrame, with_axis};
 use modex_kinematics::Model;
@@ -54,7 +54,7 @@ pub(crate) fn check_rnea_lengths(
 
 /// Forward pass, base to tip: [`forward_step`] at each joint.
 #[inline(always)]
-fn forward_pass_with<X: JointFrame, const VEL: bool, const ACC: bool>(
+fn forward_pass_with<X: JointFrame + StoredFrame, const VEL: bool, const ACC: bool>(
     model: &Model,
     data: &mut Data,
     q: &[f64],
@@ -84,7 +84,7 @@ fn forward_pass_with<X: JointFrame, const VEL: bool, const ACC: bool>(
 /// S_i q̇_i, V̇_i = Ad_{X⁻¹} V̇_{i−1} + V_i × S_i q̇_i + S_i q̈_i and the body wrench balance
 /// F_i = J_i V̇_i − ad*_{V_i} J_i V_i. Returns (V_i, V̇_i).
 #[inline(always)]
-fn forward_step<X: JointFrame, A: Axis, const VEL: bool, const ACC: bool>(
+fn forward_step<X: JointFrame + StoredFrame, A: Axis, const VEL: bool, const ACC: bool>(
     data: &mut Data,
     i: usize,
     placement: &Se3,
@@ -120,7 +120,7 @@ fn forward_step<X: JointFrame, A: Axis, const VEL: bool, const ACC: bool>(
 /// Backward pass, tip to base: F_i += Ad*_{f⁻¹_{i,i+1}} F_{i+1}, τ_i = S_iᵀ F_i; also writes
 /// the `parent_from_joint` frames for the caller.
 #[inline(always)]
-fn backward_pass_with<X: JointFrame>(model: &Model, data: &mut Data) {
+fn backward_pass_with<X: JointFrame + StoredFrame>(model: &Model, data: &mut Data) {
     let mut from_child = Wrench::ZERO;
     for i in (0..model.nq()).rev() {
         from_child = with_axis!(
@@ -133,7 +133,11 @@ fn backward_pass_with<X: JointFrame>(model: &Model, data: &mut Data) {
 /// Backward pass at joint i, for a joint of kind `A`: adds what the child passes on, writes
 /// τ_i and the frame, and returns F_i in the parent's frame.
 #[inline(always)]
-fn backward_step<X: JointFrame, A: Axis>(data: &mut Data, i: usize, from_child: &Wrench) -> Wrench {
+fn backward_step<X: JointFrame + StoredFrame, A: Axis>(
+    data: &mut Data,
+    i: usize,
+    from_child: &Wrench,
+) -> Wrench {
     let f = data.wrench[i] + *from_child;
     data.wrench[i] = f;
     data.tau[i] = A::project(&f);
