@@ -329,21 +329,13 @@ impl Controller for Lqr {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use modex_kinematics::RobotDescription;
-    use modex_kinematics::module::defaults;
 
+    /// The E8 module, from the fixture robot file the integration tests read too.
     fn e8_module() -> Model {
-        Model::from_description(&RobotDescription {
-            name: "single-link".into(),
-            base_translation: [0.0; 3],
-            base_rpy: [0.0; 3],
-            gravity: [0.0, 0.0, -9.81],
-            modules: vec![defaults::extendable3(
-                [0.09, 0.09, 0.10],
-                [0.35, 0.30, 0.30],
-            )],
-        })
-        .unwrap()
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../fixtures/robots/single-link-3dof.toml");
+        let file = modex_kinematics::load_robot_file(&path).unwrap();
+        Model::from_description(&file.description).unwrap()
     }
 
     #[test]
