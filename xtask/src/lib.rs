@@ -1,5 +1,5 @@
 //! The modex command line's library: the dissertation's experiments as functions that return
-//! typed results (`reproduce`), the mission runner (`run`), sweeps, benches and the writers
+//! typed results (`reproduce`), the mission runner (`run`), the 3-D viewer (`view`), sweeps, benches and the writers
 //! and figures they share. `main.rs` is only the argument parsing.
 //!
 //! An experiment runs without touching the disk; its writer turns the typed result into the
@@ -17,6 +17,7 @@
 
 pub mod bench;
 pub mod bench_mujoco;
+pub mod chromium;
 pub mod eval;
 pub mod figures;
 pub mod output;
@@ -25,3 +26,4 @@ pub mod reproduce;
 pub mod robots;
 pub mod run;
 pub mod sweep;
+pub mod view;

@@ -1,6 +1,6 @@
 //! The modex command line (`cargo xtask …`).
 
-use xtask::{bench, eval, output, reproduce, robots, run, sweep};
+use xtask::{bench, eval, output, reproduce, robots, run, sweep, view};
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -32,6 +32,9 @@ enum Command {
         /// A fast smoke run of every experiment (small sample counts; its numbers are not evidence).
         #[arg(long)]
         quick: bool,
+        /// Do not write the 3-D views (target/reproduce/view/), which need npm for three.js.
+        #[arg(long)]
+        no_views: bool,
     },
     /// Run the mission a scenario file describes (sense, re-plan, resolve, control) on its
     /// robot and scene; writes target/run/<scenario>/ (summary.json, steps.csv, figures, report.md).
@@ -47,6 +50,33 @@ enum Command {
         /// Replace the results of another configuration in the output folder.
         #[arg(long)]
         force: bool,
+    },
+    /// Write a self-contained 3-D view (one HTML file, three.js inlined, works offline) of a
+    /// robot, a scenario's obstacles and a run's motions; default target/view/<name>.html.
+    View {
+        /// Robot file, embedded fixture name or hyper-N.
+        robot: String,
+        /// Scenario (mission) file: obstacles, surface of influence, start configuration.
+        #[arg(long)]
+        scenario: Option<PathBuf>,
+        /// A `cargo xtask run` output folder to animate (its scenario is the default --scenario).
+        #[arg(long)]
+        run: Option<PathBuf>,
+        /// Only these missions of the run (index; repeat the flag for several).
+        #[arg(long = "mission")]
+        missions: Vec<usize>,
+        /// Output HTML file.
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+        /// Replace an output file that is not a modex view.
+        #[arg(long)]
+        force: bool,
+        /// Frames kept per simulated second of a run (each an exact pose).
+        #[arg(long, default_value_t = 60.0)]
+        fps: f64,
+        /// Do not write the PNG still beside the HTML.
+        #[arg(long)]
+        no_screenshot: bool,
     },
     /// Export a robot as URDF or MJCF.
     Export {
@@ -126,6 +156,7 @@ fn run(cli: Cli) -> Result<(), String> {
             out,
             force,
             quick,
+            no_views,
         } => {
             let budget = if quick {
                 reproduce::Budget::Quick
@@ -135,7 +166,7 @@ fn run(cli: Cli) -> Result<(), String> {
             let default = budget.pick("target/reproduce", "target/reproduce-quick");
             let out = out.unwrap_or_else(|| output::workspace_root().join(default));
             reproduce::check_output_folder(&out, force, budget)?;
-            reproduce::run(&experiments, &out, budget).map_err(|e| e.to_string())
+            reproduce::run(&experiments, &out, budget, !no_views).map_err(|e| e.to_string())
         }
         Command::Export {
             format,
@@ -164,7 +195,7 @@ fn run(cli: Cli) -> Result<(), String> {
                 }
             }
         }
-        Command::Run { .. } => Err("handled in main".into()),
+        Command::Run { .. } | Command::View { .. } => Err("handled in main".into()),
         Command::Sweep { config, shard, out } => sweep::run(
             &config,
             shard.as_deref(),
@@ -188,6 +219,18 @@ fn run(cli: Cli) -> Result<(), String> {
     }
 }
 
+/// Bad input exits with 2 (and writes nothing), a failure while working with 1.
+fn exit(result: Result<(), output::CommandError>) -> ExitCode {
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            let (message, code) = e.report();
+            eprintln!("error: {message}");
+            ExitCode::from(code)
+        }
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     if let Command::Run {
@@ -197,19 +240,30 @@ fn main() -> ExitCode {
         force,
     } = &cli.command
     {
-        // Bad input (an invalid scenario, a folder of another configuration) exits with 2 and
-        // writes nothing; a failure while running exits with 1.
-        return match run::run(scenario, out.as_deref(), *quick, *force) {
-            Ok(()) => ExitCode::SUCCESS,
-            Err(run::RunError::Input(e)) => {
-                eprintln!("error: {e}");
-                ExitCode::from(2)
-            }
-            Err(run::RunError::Run(e)) => {
-                eprintln!("error: {e}");
-                ExitCode::FAILURE
-            }
+        return exit(run::run(scenario, out.as_deref(), *quick, *force));
+    }
+    if let Command::View {
+        robot,
+        scenario,
+        run,
+        missions,
+        output,
+        force,
+        fps,
+        no_screenshot,
+    } = cli.command
+    {
+        let args = view::ViewArgs {
+            robot,
+            scenario,
+            run,
+            missions,
+            output,
+            force,
+            fps,
+            screenshot: !no_screenshot,
         };
+        return exit(view::run(&args).map(|path| println!("{}", path.display())));
     }
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,

@@ -2,6 +2,32 @@
 
 use std::path::{Path, PathBuf};
 
+/// What a command failed on: its input (exit code 2, nothing written) or the work itself
+/// (exit code 1).
+pub enum CommandError {
+    /// A file or argument could not be read or is invalid.
+    Input(String),
+    /// Running or writing failed.
+    Failed(String),
+}
+
+impl From<String> for CommandError {
+    fn from(e: String) -> Self {
+        Self::Failed(e)
+    }
+}
+
+impl CommandError {
+    /// The message and the process exit code.
+    #[must_use]
+    pub fn report(self) -> (String, u8) {
+        match self {
+            Self::Input(e) => (e, 2),
+            Self::Failed(e) => (e, 1),
+        }
+    }
+}
+
 /// The workspace root (the parent of this crate).
 pub fn workspace_root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

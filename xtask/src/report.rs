@@ -125,7 +125,7 @@ fn verdict_class(v: &str) -> &'static str {
 const STYLE: &str = "body{font-family:sans-serif;max-width:1200px;margin:2em auto;padding:0 1em;color:#222}\
 table{border-collapse:collapse;margin:1em 0;font-size:14px}td,th{border:1px solid #bbb;padding:4px 8px;vertical-align:top}\
 th{background:#eee}.quick{background:#fff3c4;padding:.5em 1em;border:1px solid #d9b400}.ok{background:#d9f2d9}.partial{background:#fff3c4}.no{background:#f8d4d4}\
-figure{margin:1em 0}figure img{max-width:100%;border:1px solid #ddd}figcaption{font-size:13px;color:#555}\
+figure{margin:1em 0}figure img{max-width:100%;border:1px solid #ddd}img.still{max-width:640px}figcaption{font-size:13px;color:#555}\
 code{background:#f3f3f3;padding:0 3px}.meta{color:#555;font-size:14px}";
 
 /// Marks the page once every figure settled: `data-figures-ok` (loaded, non-zero size) and
@@ -143,6 +143,19 @@ pub fn write_index(out: &Path, info: &RunInfo) -> Result<(usize, usize), String>
     let mut errata_html = String::new();
     let mut toc = String::new();
     let (mut experiments, mut figures) = (0, 0);
+    // The 3-D views (`view/index.json`, written by reproduce when three.js is at hand).
+    let view_index: Value = std::fs::read_to_string(out.join("view/index.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok())
+        .unwrap_or(Value::Null);
+    let views: Vec<Value> = view_index["views"].as_array().cloned().unwrap_or_default();
+    let views_note = match view_index["skipped"].as_str() {
+        Some(why) => format!(
+            "<p class=\"quick\">The 3-D views were skipped: {}</p>\n",
+            escape(why)
+        ),
+        None => String::new(),
+    };
     for (name, description) in EXPERIMENTS {
         let dir = out.join(name);
         let Ok(text) = std::fs::read_to_string(dir.join("summary.json")) else {
@@ -212,6 +225,20 @@ pub fn write_index(out: &Path, info: &RunInfo) -> Result<(usize, usize), String>
                 "<figure><img class=\"figure\" src=\"{name}/{f}\" alt=\"{name}: {f}\"><figcaption>{name}/{f}</figcaption></figure>"
             );
         }
+        for v in views.iter().filter(|v| v["experiment"] == *name) {
+            let file = escape(v["file"].as_str().unwrap_or(""));
+            let caption = escape(v["caption"].as_str().unwrap_or(""));
+            let still = v["still"].as_str().map_or(String::new(), |s| {
+                format!(
+                    "<img class=\"still\" src=\"view/{}\" alt=\"a still of the 3-D view\"><br>",
+                    escape(s)
+                )
+            });
+            let _ = writeln!(
+                body,
+                "<figure><a href=\"view/{file}\">{still}</a><figcaption>3-D view <a href=\"view/{file}\">view/{file}</a> (one HTML file, opens offline): {caption}</figcaption></figure>"
+            );
+        }
         body.push_str("</section>\n");
     }
     let mut html = String::new();
@@ -220,7 +247,7 @@ pub fn write_index(out: &Path, info: &RunInfo) -> Result<(usize, usize), String>
         "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>modex — reproduction report</title><style>{STYLE}</style></head><body>\n\
          <h1>modex — reproduction of the dissertation</h1>\n\
          <p class=\"meta\">git revision <code>{}</code>; modex {}; this run: {} in {:.1} s. Regenerate with <code>cargo xtask reproduce</code>.</p>\n\
-         {}<ul>{toc}</ul>\n<h2 id=\"claims\">Claims</h2>\n<table><tr><th>experiment</th><th>id</th><th>claim</th><th>verdict</th><th>evidence</th></tr>\n{claims_html}</table>\n\
+         {}{views_note}<ul>{toc}</ul>\n<h2 id=\"claims\">Claims</h2>\n<table><tr><th>experiment</th><th>id</th><th>claim</th><th>verdict</th><th>evidence</th></tr>\n{claims_html}</table>\n\
          <h2 id=\"errata\">Errata</h2>\n<p>Equations and tables of the dissertation shown wrong, with the computation that shows it (SPEC Appendix B).</p>\n\
          <table><tr><th>id</th><th>equation</th><th>printed</th><th>corrected</th><th>evidence</th><th>experiment</th></tr>\n{errata_html}</table>\n{body}<script>{CHECK_SCRIPT}</script></body></html>\n",
         escape(&info.revision),

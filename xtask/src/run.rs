@@ -4,7 +4,7 @@
 //! `report.md`.
 
 use crate::figures::{Panel, Series, line_plot, panels};
-use crate::output::{write_atomic, write_json};
+use crate::output::{CommandError, write_atomic, write_json};
 use modex_kinematics::ObstacleShape;
 use modex_sim::mission::{
     Mission, MissionEvent, MissionFile, MissionObserver, MissionRun, MissionStep, RecordedStep,
@@ -15,20 +15,6 @@ use serde_json::{Value, json};
 use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
-
-/// What went wrong: the input (exit code 2, nothing written) or the run.
-pub enum RunError {
-    /// The scenario could not be read or is invalid.
-    Input(String),
-    /// Writing or running failed.
-    Run(String),
-}
-
-impl From<String> for RunError {
-    fn from(e: String) -> Self {
-        Self::Run(e)
-    }
-}
 
 /// The length of a `--quick` mission (s): enough to see the first re-plans.
 pub const QUICK_SECONDS: f64 = 0.5;
@@ -51,7 +37,7 @@ pub fn default_out(scenario: &Path, quick: bool) -> PathBuf {
 
 /// The configuration hash: the scenario text, its robot file's text when it names one, and
 /// the budget.
-fn config_hash(file: &MissionFile, text: &str, quick: bool) -> String {
+pub fn config_hash(file: &MissionFile, text: &str, quick: bool) -> String {
     let mut all = String::from(text);
     all.push_str(&modex_kinematics::to_robot_toml(
         &file.scenario.robot_description,
@@ -63,7 +49,7 @@ fn config_hash(file: &MissionFile, text: &str, quick: bool) -> String {
 }
 
 /// Refuses a folder holding another configuration's results (or anything else) unless `force`.
-fn check_out(out: &Path, hash: &str, force: bool) -> Result<(), RunError> {
+fn check_out(out: &Path, hash: &str, force: bool) -> Result<(), CommandError> {
     let nonempty = std::fs::read_dir(out).is_ok_and(|mut d| d.next().is_some());
     if !nonempty || force {
         return Ok(());
@@ -74,11 +60,11 @@ fn check_out(out: &Path, hash: &str, force: bool) -> Result<(), RunError> {
         .and_then(|v| v["config_hash"].as_str().map(str::to_string));
     match previous {
         Some(p) if p == hash => Ok(()),
-        Some(p) => Err(RunError::Input(format!(
+        Some(p) => Err(CommandError::Input(format!(
             "{} holds the run of another configuration (config hash {p}, now {hash}); pass --force to replace it or --out to write elsewhere",
             out.display()
         ))),
-        None => Err(RunError::Input(format!(
+        None => Err(CommandError::Input(format!(
             "{} is not empty and holds no modex run (no summary.json with a config hash); pass --force to write into it or --out to write elsewhere",
             out.display()
         ))),
@@ -215,11 +201,16 @@ struct Finished {
 }
 
 /// Loads, runs and writes. `quick` caps every mission at [`QUICK_SECONDS`].
-pub fn run(scenario: &Path, out: Option<&Path>, quick: bool, force: bool) -> Result<(), RunError> {
+pub fn run(
+    scenario: &Path,
+    out: Option<&Path>,
+    quick: bool,
+    force: bool,
+) -> Result<(), CommandError> {
     let text = std::fs::read_to_string(scenario)
-        .map_err(|e| RunError::Input(format!("{}: cannot read: {e}", scenario.display())))?;
+        .map_err(|e| CommandError::Input(format!("{}: cannot read: {e}", scenario.display())))?;
     let mut file =
-        modex_sim::load_mission_file(scenario).map_err(|e| RunError::Input(e.to_string()))?;
+        modex_sim::load_mission_file(scenario).map_err(|e| CommandError::Input(e.to_string()))?;
     for w in &file.scenario.robot_warnings {
         eprintln!("warning: {w}");
     }

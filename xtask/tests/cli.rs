@@ -122,6 +122,7 @@ fn reproduce_analysis_experiments_state_their_claims() {
             "singularity",
             "manipulability",
             "workspace",
+            "--no-views",
             "--out",
         ])
         .arg(&out)

@@ -85,7 +85,7 @@ fn every_experiment_gives_the_same_outputs_with_one_and_two_threads() {
     let run = |threads: &str| {
         let out = fresh_dir(&format!("determinism-{threads}"));
         let status = xtask()
-            .args(["reproduce", "--quick", "--force", "--out"])
+            .args(["reproduce", "--quick", "--no-views", "--force", "--out"])
             .arg(&out)
             .env("RAYON_NUM_THREADS", threads)
             .env("CI", "1")

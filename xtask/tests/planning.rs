@@ -181,7 +181,7 @@ fn reproduce_planning_writes_its_files() {
     let out = out_dir();
     // The files are the same at either budget; the quick one writes them sooner.
     let run = Command::new(env!("CARGO_BIN_EXE_xtask"))
-        .args(["reproduce", "planning", "--quick", "--out"])
+        .args(["reproduce", "planning", "--quick", "--no-views", "--out"])
         .arg(&out)
         .output()
         .expect("xtask runs");

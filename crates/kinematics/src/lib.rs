@@ -25,7 +25,7 @@ pub use module::{Axis, JointKind, Module, RobotDescription};
 pub use robot_file::{
     LoadedRobot, RobotFileWarning, load_robot_file, named_robot, parse_robot_str, to_robot_toml,
 };
-pub use scene::{LinkDistance, Obstacle, ObstacleShape, Scene};
+pub use scene::{LinkDistance, Obstacle, ObstacleShape, Scene, SurfaceMesh};
 pub use scene_data::{
     LengthUnit, MeshRepresentation, PointCloud, SceneFileError, TriangleMesh, cloud_obstacles,
     load_mesh, load_point_cloud, mesh_obstacles,

@@ -215,6 +215,114 @@ impl Obstacle {
         let d = (proj.point - x).length();
         (if proj.is_inside { -d } else { d }, proj.point)
     }
+
+    /// A triangle mesh of the obstacle's surface in the world frame (for viewers and exports):
+    /// exact for cuboids, hulls and meshes, a 32 × 16 tessellation for balls and capsules.
+    #[must_use]
+    pub fn surface_mesh(&self) -> SurfaceMesh {
+        let (vertices, indices) = match &self.shape {
+            ObstacleShape::Ball { radius } => Ball::new(*radius).to_trimesh(32, 16),
+            ObstacleShape::Cuboid { half_extents } => {
+                Cuboid::new(DVec3::from_array(*half_extents)).to_trimesh()
+            }
+            ObstacleShape::Capsule { a, b, radius } => {
+                Capsule::new(DVec3::from_array(*a), DVec3::from_array(*b), *radius)
+                    .to_trimesh(32, 8)
+            }
+            ObstacleShape::ConvexHull { .. } | ObstacleShape::TriMesh { .. } => {
+                if let Some(hull) = self.collider.as_convex_polyhedron() {
+                    hull.to_trimesh()
+                } else if let Some(mesh) = self.collider.as_trimesh() {
+                    (mesh.vertices().to_vec(), mesh.indices().to_vec())
+                } else {
+                    (Vec::new(), Vec::new())
+                }
+            }
+        };
+        SurfaceMesh {
+            vertices: vertices
+                .into_iter()
+                .map(|v| self.world_from_obstacle.transform_point(v))
+                .collect(),
+            indices,
+        }
+    }
+
+    /// A triangle mesh of the surface at distance `offset` (m, finite, ≥ 0) outside the obstacle,
+    /// in the world frame: the shell of a surface of influence R_o. For the convex shapes it is
+    /// the hull of support points pushed out along 384 directions and the surface's face
+    /// normals (every vertex lies on the offset surface, flat faces are exact); for a triangle
+    /// mesh each vertex moves by `offset` along its area-weighted normal (an approximation near
+    /// sharp edges).
+    pub fn offset_surface_mesh(&self, offset: f64) -> Result<SurfaceMesh, KinematicsError> {
+        if !(offset.is_finite() && offset >= 0.0) {
+            return Err(KinematicsError::InvalidObstacle {
+                name: self.name.clone(),
+                problem: format!("the offset of a shell must be finite and >= 0 m, got {offset:?}"),
+            });
+        }
+        let surface = self.surface_mesh();
+        let Some(support) = self
+            .collider
+            .as_support_map()
+            .filter(|_| !matches!(self.shape, ObstacleShape::TriMesh { .. }))
+        else {
+            let mut normals = vec![DVec3::ZERO; surface.vertices.len()];
+            for t in &surface.indices {
+                let [a, b, c] = t.map(|i| surface.vertices[i as usize]);
+                let n = (b - a).cross(c - a);
+                for i in t {
+                    normals[*i as usize] += n;
+                }
+            }
+            let vertices = surface
+                .vertices
+                .iter()
+                .zip(&normals)
+                .map(|(v, n)| *v + n.normalize_or_zero() * offset)
+                .collect();
+            return Ok(SurfaceMesh {
+                vertices,
+                indices: surface.indices,
+            });
+        };
+        const DIRECTIONS: usize = 384;
+        let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+        let rotation = self.world_from_obstacle.rotation;
+        let mut directions: Vec<DVec3> = (0..DIRECTIONS)
+            .map(|i| {
+                let z = 1.0 - 2.0 * (i as f64 + 0.5) / DIRECTIONS as f64;
+                let r = (1.0 - z * z).sqrt();
+                let phi = golden * i as f64;
+                DVec3::new(r * phi.cos(), r * phi.sin(), z)
+            })
+            .collect();
+        // Face normals in the obstacle's own frame, so flat faces stay flat at the offset.
+        for t in &surface.indices {
+            let [a, b, c] = t.map(|i| surface.vertices[i as usize]);
+            if let Some(n) = (b - a).cross(c - a).try_normalize() {
+                directions.push(rotation.transpose() * n);
+            }
+        }
+        let points: Vec<DVec3> = directions
+            .iter()
+            .map(|d| {
+                self.world_from_obstacle
+                    .transform_point(support.local_support_point(*d) + *d * offset)
+            })
+            .collect();
+        let (vertices, indices) = parry3d_f64::transformation::convex_hull(&points);
+        Ok(SurfaceMesh { vertices, indices })
+    }
+}
+
+/// A triangle mesh in the world frame (m): an obstacle's surface or the shell at an offset.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SurfaceMesh {
+    /// Vertex positions (m).
+    pub vertices: Vec<DVec3>,
+    /// Vertex indices of each triangle, counter-clockwise seen from outside.
+    pub indices: Vec<[u32; 3]>,
 }
 
 /// The parry mesh of an obstacle, and whether it is closed and consistently oriented.

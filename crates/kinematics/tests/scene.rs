@@ -122,3 +122,89 @@ fn a_point_at_a_ball_centre_is_a_radius_deep() {
     let (d, _) = ball.distance_to_point(c + glam::DVec3::X * 5e-3);
     assert!((d - 2e-3).abs() < 1e-15);
 }
+
+/// The surface mesh's vertices lie on each obstacle's surface, and the shell's at R_o outside
+/// it (distances from the obstacle's own point query, not from the meshing); the shell of a
+/// rotated cuboid keeps its flat faces at exactly R_o.
+#[test]
+fn surface_and_offset_meshes_lie_on_their_surfaces() {
+    let at = Se3 {
+        rotation: glam::DMat3::from_rotation_z(0.4) * glam::DMat3::from_rotation_x(0.3),
+        translation: DVec3::new(0.1, -0.2, 0.3),
+    };
+    let corners: Vec<[f64; 3]> = (0..8)
+        .map(|i| {
+            [
+                if i & 1 == 0 { -0.03 } else { 0.05 },
+                if i & 2 == 0 { -0.02 } else { 0.04 },
+                if i & 4 == 0 { -0.01 } else { 0.02 },
+            ]
+        })
+        .collect();
+    let shapes = [
+        ObstacleShape::Ball { radius: 0.02 },
+        ObstacleShape::Cuboid {
+            half_extents: [0.05, 0.02, 0.01],
+        },
+        ObstacleShape::Capsule {
+            a: [-0.1, 0.0, 0.0],
+            b: [0.1, 0.0, 0.0],
+            radius: 0.03,
+        },
+        ObstacleShape::ConvexHull { points: corners },
+    ];
+    let offset = 0.01;
+    for shape in shapes {
+        let o = Obstacle::new("o", shape.clone(), at).unwrap();
+        let surface = o.surface_mesh();
+        assert!(surface.indices.len() >= 12, "{shape:?}");
+        for v in &surface.vertices {
+            let (d, _) = o.distance_to_point(*v);
+            assert!(d.abs() < 1e-12, "{shape:?}: surface vertex at {d:e} m");
+        }
+        let shell = o.offset_surface_mesh(offset).unwrap();
+        assert!(shell.indices.len() >= 12, "{shape:?}");
+        for v in &shell.vertices {
+            let (d, _) = o.distance_to_point(*v);
+            assert!(
+                (d - offset).abs() < 1e-12,
+                "{shape:?}: shell vertex at {d:e} m, not {offset} m"
+            );
+        }
+        // Every triangle faces outward: its normal points away from the obstacle's centre.
+        let centre = at.translation;
+        for t in &shell.indices {
+            let [a, b, c] = t.map(|i| shell.vertices[i as usize]);
+            let n = (b - a).cross(c - a);
+            assert!(
+                n.dot((a + b + c) / 3.0 - centre) > 0.0,
+                "{shape:?}: inward face"
+            );
+        }
+    }
+    // A cuboid's shell: the face centres of the box pushed out by R_o are on the shell's hull,
+    // so its extent along each box axis is exactly half extent + R_o.
+    let o = Obstacle::new(
+        "c",
+        ObstacleShape::Cuboid {
+            half_extents: [0.05, 0.02, 0.01],
+        },
+        at,
+    )
+    .unwrap();
+    let shell = o.offset_surface_mesh(offset).unwrap();
+    for (axis, h) in [(0, 0.05), (1, 0.02), (2, 0.01)] {
+        let u = at.rotation.col(axis);
+        let extent = shell
+            .vertices
+            .iter()
+            .map(|v| (*v - at.translation).dot(u))
+            .fold(f64::MIN, f64::max);
+        assert!(
+            (extent - (h + offset)).abs() < 1e-12,
+            "axis {axis}: {extent}"
+        );
+    }
+    assert!(o.offset_surface_mesh(-1.0).is_err());
+    assert!(o.offset_surface_mesh(f64::NAN).is_err());
+}

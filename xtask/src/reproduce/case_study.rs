@@ -6,7 +6,7 @@
 
 use crate::figures::{Panel, Series, panels};
 use crate::output::{workspace_root, write_atomic, write_json};
-use crate::reproduce::{Claim, Config, Error, Outcome, verdict};
+use crate::reproduce::{Claim, Config, Error, ExperimentView, Outcome, verdict};
 use modex_sim::mission::{Mission, MissionRun, RecordedStep, StepRecorder};
 use modex_sim::{RunReport, RunStatus, load_mission_file, run_mission};
 use rayon::prelude::*;
@@ -22,6 +22,8 @@ pub const REPLAY_SECONDS: f64 = 1.0;
 pub const SCENARIO: &str = "fixtures/scenarios/case-study.toml";
 /// The plant the claims compare the controllers on.
 const SEEDED_PLANT: &str = "seeded ±5 %";
+/// Frames per simulated second of the 3-D view.
+const VIEW_FPS: f64 = 60.0;
 /// "Similar tracking error": the final errors differ by less than this (m, rad).
 const SIMILAR_WITHIN: (f64, f64) = (2e-3, 0.02);
 /// A final tracking error at least this large (m) has not converged to zero.
@@ -49,6 +51,10 @@ pub struct CaseStudy {
     /// The MuJoCo cross-check's input, `mujoco_replay_input.json` (not in the summary).
     #[serde(skip)]
     pub replay: MujocoReplay,
+    /// The 3-D view: the kinematic pipeline and each controller's executed motion on the
+    /// seeded plant (not in the summary).
+    #[serde(skip)]
+    pub views: Vec<ExperimentView>,
 }
 
 /// The case study's seeds.
@@ -138,6 +144,9 @@ pub struct TrackedRun {
     /// (t, q_d − q per joint) at every logged row, for Fig. 24.
     #[serde(skip)]
     pub joint_error: Vec<(f64, Vec<f64>)>,
+    /// The executed motion (the plant's q on the plant's model), for the 3-D view.
+    #[serde(skip)]
+    pub track: Option<crate::view::Track>,
 }
 
 impl TrackedRun {
@@ -223,6 +232,16 @@ fn tracked_run(m: &Mission, tracked: f64, h: f64) -> Result<(TrackedRun, Vec<Vec
     m.duration = tracked;
     let (run, steps) = recorded(&m)?;
     let c = m.control.as_ref().ok_or("a controlled mission")?;
+    let label = format!("{} on {}", c.label, c.plant.label);
+    let track = crate::view::track_from_steps(
+        &label,
+        &label,
+        &m.executed_model()?,
+        &m.world,
+        &steps,
+        &run.events,
+        VIEW_FPS,
+    )?;
     let report = run
         .closed_loop
         .clone()
@@ -275,6 +294,7 @@ fn tracked_run(m: &Mission, tracked: f64, h: f64) -> Result<(TrackedRun, Vec<Vec
             .map(|u| modex_sim::metrics::windowed_total_variation_rate(u, h, COLLISION_WINDOW))
             .collect(),
         final_goal_error_m: run.metrics.final_goal_error.0,
+        track: Some(track),
         task_error,
         joint_error: report
             .log
@@ -528,7 +548,45 @@ pub fn run(config: &Config) -> Result<CaseStudy, Error> {
             balls,
         },
         replay,
+        views: vec![closed_loop_view(
+            scenario, &kinematic, &kin, &kin_steps, &runs,
+        )?],
         runs,
+    })
+}
+
+/// The 3-D view: the kinematic pipeline's reference motion among O1 and O2, then each
+/// controller's executed motion on the seeded plant, one at a time.
+fn closed_loop_view(
+    scenario: &modex_planner::Scenario,
+    kinematic: &Mission,
+    kin: &MissionRun,
+    kin_steps: &[RecordedStep],
+    runs: &[TrackedRun],
+) -> Result<ExperimentView, Error> {
+    let mut view =
+        crate::view::View::new("E9 case study: planning, OCA-IK and tracking among O1 and O2");
+    view.add_world(&scenario.world, scenario.surface_of_influence)?;
+    let label = "kinematic pipeline (sensing, re-planning, OCA-IK)";
+    view.add_track(crate::view::track_from_steps(
+        label,
+        label,
+        &kinematic.model,
+        &scenario.world,
+        kin_steps,
+        &kin.events,
+        VIEW_FPS,
+    )?)?;
+    for r in runs.iter().filter(|r| r.plant == SEEDED_PLANT) {
+        if let Some(t) = &r.track {
+            view.add_track(t.clone())?;
+        }
+    }
+    view.note("the executed arm is the seeded ±5 % plant (its own link lengths) at its own q");
+    Ok(ExperimentView {
+        name: "closed-loop",
+        caption: "the reference motion of the planner and OCA-IK, then the SMC, BELBIC-SMC (laws B and A) and LQR executed motions on the seeded ±5 % plant, with the events and the tool paths".into(),
+        view,
     })
 }
 
@@ -537,6 +595,10 @@ impl Outcome for CaseStudy {
 
     fn claims(&self) -> &[Claim] {
         &self.claims
+    }
+
+    fn views(&self) -> &[ExperimentView] {
+        &self.views
     }
 
     fn write_files(&self, dir: &Path) -> Result<(), String> {

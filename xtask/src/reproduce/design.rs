@@ -5,7 +5,7 @@
 
 use crate::figures::{GridPanel, Panel, Series, bar_chart, grid_panels, line_plot, panels};
 use crate::output::write_atomic;
-use crate::reproduce::{Claim, Config, Erratum, Error, Outcome, verdict};
+use crate::reproduce::{Claim, Config, Erratum, Error, ExperimentView, Outcome, verdict};
 use modex_design_opt::design_problem::OBJECTIVES;
 use modex_design_opt::utility::{
     RequirementGrid, RequirementMap, UtilityShape, WeightPoint, requirement_sensitivity,
@@ -57,6 +57,9 @@ pub struct DesignStudy {
     /// The grid the requirement map was computed on, for its cell sizes (not in the summary).
     #[serde(skip)]
     pub requirement_grid: RequirementGrid,
+    /// The 3-D view of the four alternatives (not in the summary).
+    #[serde(skip)]
+    pub views: Vec<ExperimentView>,
 }
 
 /// W(i), T(i) from the closed forms (Reading P), i = 1..4.
@@ -382,6 +385,42 @@ pub fn run(config: &Config) -> Result<DesignStudy, Error> {
         claims,
         utility_curves: UtilityCurves { u1, u2 },
         requirement_grid: grid,
+        views: vec![alternatives_view(&params)?],
+    })
+}
+
+/// The four design alternatives (i = 1..4 modules and the end effector) side by side, each at
+/// home and bent at every pitch joint by 30° (the pose of Fig. 4's static torques).
+fn alternatives_view(params: &DesignParameters) -> Result<ExperimentView, Error> {
+    let mut view = crate::view::View::new("E1: the four design alternatives, i = 1..4 modules");
+    let mut x = 0.0;
+    for i in 1..=4 {
+        let description = modex_design_opt::numeric::design_robot(params, i).map_err(err)?;
+        let model = crate::view::placed(&description, glam::DVec3::new(x, 0.0, 0.0))?;
+        let q: Vec<f64> = model
+            .joints
+            .iter()
+            .map(|j| {
+                if j.role == "pitch" {
+                    30f64.to_radians()
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        view.add_track(crate::view::still_track(
+            &format!("i = {i}: {} joints", model.nq()),
+            "the four alternatives",
+            &model,
+            &q,
+        )?)?;
+        x += 0.8 * model.reach_bound() + 0.05;
+    }
+    view.note("every pitch joint at 30°, the other joints at zero");
+    Ok(ExperimentView {
+        name: "alternatives",
+        caption: "the four alternatives of E1 (i = 1..4 modules and the end effector) side by side, every pitch joint at 30°".into(),
+        view,
     })
 }
 
@@ -394,6 +433,10 @@ impl Outcome for DesignStudy {
 
     fn claims(&self) -> &[Claim] {
         &self.claims
+    }
+
+    fn views(&self) -> &[ExperimentView] {
+        &self.views
     }
 
     fn write_files(&self, dir: &Path) -> Result<(), String> {

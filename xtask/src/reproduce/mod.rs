@@ -214,6 +214,11 @@ pub trait Outcome: Serialize {
     /// Writes the report, tables and figures (everything but `summary.json`) into `dir`.
     fn write_files(&self, dir: &Path) -> Result<(), String>;
 
+    /// Its 3-D views, written to `view/<experiment>--<name>.html` when three.js is at hand.
+    fn views(&self) -> &[ExperimentView] {
+        &[]
+    }
+
     /// The summary: the result as JSON, with `experiment` naming it.
     fn summary(&self) -> Value {
         let mut v = serde_json::to_value(self)
@@ -241,6 +246,115 @@ pub fn write<R: Outcome>(result: &R, dir: &Path, budget: Budget) -> Result<Exper
         claims: result.claims().to_vec(),
         summary,
     })
+}
+
+/// A 3-D view an experiment offers (see `crate::view`).
+#[derive(Clone, Debug)]
+pub struct ExperimentView {
+    /// File name part: `view/<experiment>--<name>.html`.
+    pub name: &'static str,
+    /// One line for the report.
+    pub caption: String,
+    /// What it shows.
+    pub view: crate::view::View,
+}
+
+/// Writes the experiments' 3-D views into `<out>/view/` (with a PNG still each when Chromium
+/// is there) and `view/index.json`, which the report reads; without three.js (no npm) it says
+/// once that the views were skipped and the rest of the run goes on.
+struct ViewWriter {
+    enabled: bool,
+    dir: std::path::PathBuf,
+    three: Option<Result<crate::view::three::ThreeJs, String>>,
+    chromium: Option<std::path::PathBuf>,
+    index: Vec<Value>,
+}
+
+impl ViewWriter {
+    fn new(out: &Path, enabled: bool) -> Self {
+        Self {
+            enabled,
+            dir: out.join("view"),
+            three: None,
+            chromium: crate::chromium::find(),
+            index: Vec::new(),
+        }
+    }
+
+    fn write(&mut self, experiment: &str, views: &[ExperimentView]) -> Result<(), Error> {
+        if views.is_empty() || !self.enabled {
+            return Ok(());
+        }
+        let three = match self.three.get_or_insert_with(crate::view::three::load) {
+            Ok(t) => t,
+            Err(e) => {
+                eprintln!("reproduce {experiment}: its 3-D views were skipped: {e}");
+                return Ok(());
+            }
+        };
+        std::fs::create_dir_all(&self.dir)
+            .map_err(|e| Error::Output(format!("cannot create {}: {e}", self.dir.display())))?;
+        for v in views {
+            let file = format!("{experiment}--{}.html", v.name);
+            let path = self.dir.join(&file);
+            let html = v.view.html(three).map_err(Error::Output)?;
+            crate::output::write_atomic(&path, html.as_bytes()).map_err(Error::Output)?;
+            let still = match &self.chromium {
+                Some(c) => {
+                    let png = path.with_extension("png");
+                    crate::chromium::screenshot(c, &path, "t=end", (1280, 800), &png)
+                        .map_err(Error::Output)?;
+                    png.file_name().map(|n| n.to_string_lossy().into_owned())
+                }
+                None => None,
+            };
+            self.index.push(json!({
+                "experiment": experiment,
+                "file": file,
+                "still": still,
+                "caption": v.caption,
+                "bytes": html.len(),
+            }));
+        }
+        Ok(())
+    }
+
+    /// `view/index.json`, or a note of why there are no views.
+    fn finish(self) -> Result<(), Error> {
+        if !self.enabled {
+            return Ok(());
+        }
+        let skipped = match &self.three {
+            Some(Err(e)) => Some(e.clone()),
+            _ => None,
+        };
+        if self.index.is_empty() && skipped.is_none() {
+            return Ok(());
+        }
+        std::fs::create_dir_all(&self.dir)
+            .map_err(|e| Error::Output(format!("cannot create {}: {e}", self.dir.display())))?;
+        write_json(
+            &self.dir.join("index.json"),
+            &json!({
+                "views": self.index,
+                "skipped": skipped,
+                "stills": if self.chromium.is_some() { Value::Null } else { json!("no Chromium: no PNG stills") },
+            }),
+        )
+        .map_err(Error::Output)
+    }
+}
+
+/// Writes `result` and its views.
+fn finish<R: Outcome>(
+    result: &R,
+    dir: &Path,
+    budget: Budget,
+    views: &mut ViewWriter,
+) -> Result<Experiment, Error> {
+    let e = write(result, dir, budget)?;
+    views.write(R::NAME, result.views())?;
+    Ok(e)
 }
 
 /// How much work the experiments do.
@@ -400,8 +514,9 @@ pub fn check_output_folder(out: &Path, force: bool, budget: Budget) -> Result<()
     )
 }
 
-/// Runs the named experiments (all when empty) and writes the index.
-pub fn run(names: &[String], out: &Path, budget: Budget) -> Result<(), Error> {
+/// Runs the named experiments (all when empty) and writes the index; with `views`, also their
+/// 3-D views.
+pub fn run(names: &[String], out: &Path, budget: Budget, views: bool) -> Result<(), Error> {
     let selected: Vec<&str> = if names.is_empty() || names.iter().any(|n| n == "all") {
         EXPERIMENTS.iter().map(|(n, _)| *n).collect()
     } else {
@@ -420,21 +535,23 @@ pub fn run(names: &[String], out: &Path, budget: Budget) -> Result<(), Error> {
     let run_start = std::time::Instant::now();
     let progress = crate::output::progress_bar(selected.len() as u64);
     let mut results = Vec::new();
+    let mut views = ViewWriter::new(out, views);
     for name in selected {
         let start = std::time::Instant::now();
         progress.set_message(name.to_string());
         let dir = experiment_dir(out, name).map_err(Error::Output)?;
+        let v = &mut views;
         let exp = match name {
-            "kinematics" => write(&kinematics::run(&config)?, &dir, budget)?,
-            "dynamics" => write(&dynamics::run(&config)?, &dir, budget)?,
-            "design" => write(&design::run(&config)?, &dir, budget)?,
-            "singularity" => write(&singularity::run(&config)?, &dir, budget)?,
-            "manipulability" => write(&manipulability::run(&config)?, &dir, budget)?,
-            "workspace" => write(&workspace::run(&config)?, &dir, budget)?,
-            "single-link" => write(&single_link::run(&config)?, &dir, budget)?,
-            "robustness" => write(&robustness::run(&config)?, &dir, budget)?,
-            "planning" => write(&planning::run(&config)?, &dir, budget)?,
-            "case-study" => write(&case_study::run(&config)?, &dir, budget)?,
+            "kinematics" => finish(&kinematics::run(&config)?, &dir, budget, v)?,
+            "dynamics" => finish(&dynamics::run(&config)?, &dir, budget, v)?,
+            "design" => finish(&design::run(&config)?, &dir, budget, v)?,
+            "singularity" => finish(&singularity::run(&config)?, &dir, budget, v)?,
+            "manipulability" => finish(&manipulability::run(&config)?, &dir, budget, v)?,
+            "workspace" => finish(&workspace::run(&config)?, &dir, budget, v)?,
+            "single-link" => finish(&single_link::run(&config)?, &dir, budget, v)?,
+            "robustness" => finish(&robustness::run(&config)?, &dir, budget, v)?,
+            "planning" => finish(&planning::run(&config)?, &dir, budget, v)?,
+            "case-study" => finish(&case_study::run(&config)?, &dir, budget, v)?,
             other => {
                 return Err(Error::Input(format!(
                     "experiment `{other}` is listed but not wired"
@@ -455,6 +572,7 @@ pub fn run(names: &[String], out: &Path, budget: Budget) -> Result<(), Error> {
         results.push(exp);
     }
     progress.finish_and_clear();
+    views.finish()?;
     let index = json!({
         "budget": budget.name(),
         "experiments": results.iter().map(|e| json!({"name": e.name, "seed": e.summary.get("seed"), "claims": e.claims})).collect::<Vec<_>>(),

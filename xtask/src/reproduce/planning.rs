@@ -7,7 +7,7 @@
 
 use crate::figures::{Panel, Series, line_plot, panels};
 use crate::output::{workspace_root, write_atomic};
-use crate::reproduce::{Claim, Config, Erratum, Error, Outcome, verdict};
+use crate::reproduce::{Claim, Config, Erratum, Error, ExperimentView, Outcome, verdict};
 use glam::DVec3;
 use modex_kinematics::{Model, Obstacle, Scene, tool_pose};
 use modex_lie::{Se3, Twist, so3};
@@ -104,6 +104,9 @@ pub struct PlanningStudy {
     /// Every RRT-Connect trial, for `rrt_trials.csv` (not in the summary).
     #[serde(skip)]
     pub rrt_trials: Vec<RrtTrial>,
+    /// The 3-D view of the sensing, re-planning OCA-IK run (not in the summary).
+    #[serde(skip)]
+    pub views: Vec<ExperimentView>,
 }
 
 /// The planner settings and the two plans.
@@ -863,11 +866,31 @@ fn native_reference(path: &[PathSample], duration: f64) -> Result<SampledTaskRef
 /// run` runs it): every 1 ms the range sensors read the link capsules at the current q, the
 /// re-planner re-plans when an obstacle is read for the first time, and the resolver (OCA on
 /// the capsule obstacles known so far) follows its current reference.
-fn mission_ik_run(s: &Scenario, mission: &Mission) -> Result<Motion, String> {
+fn mission_ik_run(s: &Scenario, mission: &Mission) -> Result<(Motion, ExperimentView), String> {
     let model = &s.model;
     let mut rec = StepRecorder::every(1);
     let run = run_mission(mission, &mut rec).map_err(err)?;
     let steps = rec.finish();
+    let mut view =
+        crate::view::View::new("E9 planning: the potential field and OCA-IK among O1 and O2");
+    view.add_world(&s.world, s.surface_of_influence)?;
+    view.add_track(crate::view::track_from_steps(
+        SENSING,
+        SENSING,
+        model,
+        &s.world,
+        &steps,
+        &run.events,
+        60.0,
+    )?)?;
+    view.note(
+        "O1 acts on the tool point (the potential field avoids it), O2 on the link capsules (OCA)",
+    );
+    let view = ExperimentView {
+        name: "o1-o2",
+        caption: "the sensing, re-planning potential field with OCA-IK: the planned tool path, the resolved arm and each obstacle's surface of influence".into(),
+        view,
+    };
     // Link clearance: to the obstacles the capsules avoid (O1 acts on the tool point, Q45).
     let capsule_obstacles: Vec<usize> = (0..s.world.scene.obstacles.len())
         .filter(|&i| s.world.acts_on[i].on_capsules())
@@ -939,7 +962,7 @@ fn mission_ik_run(s: &Scenario, mission: &Mission) -> Result<Motion, String> {
         }
         ik.capsule_o1 = closest;
     }
-    Ok(ik)
+    Ok((ik, view))
 }
 
 // ---------------------------------------------------------------------------------------
@@ -1399,7 +1422,8 @@ pub fn run(config: &Config) -> Result<PlanningStudy, Error> {
         ik.push(trajectory_run(s, &o2_scene, reference, kind, true)?);
         ik.push(trajectory_run(s, &o2_scene, reference, kind, false)?);
     }
-    ik.push(mission_ik_run(s, &mission)?);
+    let (sensing, sensing_view) = mission_ik_run(s, &mission)?;
+    ik.push(sensing);
 
     // 4. The baselines.
     let (rows, rrt_trial_rows) = baselines(&root, rrt_trials)?;
@@ -1811,6 +1835,7 @@ pub fn run(config: &Config) -> Result<PlanningStudy, Error> {
             surface_of_influence: s.surface_of_influence,
         },
         rrt_trials: rrt_trial_rows,
+        views: vec![sensing_view],
     })
 }
 
@@ -1822,6 +1847,10 @@ impl Outcome for PlanningStudy {
 
     fn claims(&self) -> &[Claim] {
         &self.claims
+    }
+
+    fn views(&self) -> &[ExperimentView] {
+        &self.views
     }
 
     fn write_files(&self, dir: &Path) -> Result<(), String> {

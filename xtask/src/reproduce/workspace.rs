@@ -5,7 +5,7 @@
 
 use crate::figures::{GridPanel, grid_panels};
 use crate::output::write_atomic;
-use crate::reproduce::{Claim, Config, Error, Outcome, verdict};
+use crate::reproduce::{Claim, Config, Error, ExperimentView, Outcome, verdict};
 use glam::DVec3;
 use modex_kinematics::analysis::workspace::{
     Occupancy, Plane, VolumeEstimate, projection, rotated_iou, sample_tool_positions,
@@ -43,14 +43,18 @@ pub const IOU_PIXEL: f64 = 0.005;
 pub const IOU_ANGLES_DEG: [f64; 3] = [15.0, 30.0, 45.0];
 
 fn single_module(r: f64) -> Result<Model, Error> {
-    Model::from_description(&RobotDescription {
+    Model::from_description(&module_description(r)).map_err(Error::from)
+}
+
+/// One default module whose pitch link is `r` long (m).
+fn module_description(r: f64) -> RobotDescription {
+    RobotDescription {
         name: format!("module-r{}mm", (r * 1000.0).round()),
         base_translation: [0.0; 3],
         base_rpy: [0.0; 3],
         gravity: [0.0, 0.0, -9.81],
         modules: vec![defaults::extendable3([0.09, 0.09, r], [0.35, 0.30, 0.10])],
-    })
-    .map_err(Error::from)
+    }
 }
 
 fn single_jpl_link() -> Result<Model, Error> {
@@ -142,6 +146,10 @@ pub struct WorkspaceStudy {
     /// The point clouds Figs. 18–19 draw (not in the summary).
     #[serde(skip)]
     pub clouds: ModuleClouds,
+    /// The 3-D views: the two arms with their workspace clouds, the module's arc, shell and
+    /// solid (not in the summary).
+    #[serde(skip)]
+    pub views: Vec<ExperimentView>,
 }
 
 /// E6: one module's shape and volume against the closed form.
@@ -457,6 +465,13 @@ pub fn run(config: &Config) -> Result<WorkspaceStudy, Error> {
             iou_pixel_m: IOU_PIXEL,
         },
         claims,
+        views: views(
+            &module_description(0.180),
+            &pitch_only,
+            &shell,
+            &solid,
+            config.budget,
+        )?,
         clouds: ModuleClouds {
             one_dof,
             pitch_only,
@@ -467,11 +482,111 @@ pub fn run(config: &Config) -> Result<WorkspaceStudy, Error> {
     })
 }
 
+/// Points per workspace cloud in the 3-D views (a subsample: the view stays a few MB).
+const VIEW_POINTS: usize = 15_000;
+
+/// The two 3-D views: the proposed arm and the JPL serpentine arm side by side, each with its
+/// seeded workspace cloud (E7), and the r = 180 mm module's arc, shell and solid (Fig. 18).
+fn views(
+    module: &RobotDescription,
+    arc: &[DVec3],
+    shell: &[DVec3],
+    solid: &[DVec3],
+    budget: crate::reproduce::Budget,
+) -> Result<Vec<ExperimentView>, Error> {
+    let points = budget.pick(VIEW_POINTS, 3_000);
+    let mut arms = crate::view::View::new(
+        "E7: the proposed 7-DOF arm and the JPL serpentine arm, with their workspaces",
+    );
+    let ours = crate::robots::resolve("dissertation-7dof").map_err(Error::Input)?;
+    let jpl = crate::robots::resolve("jpl-serpentine").map_err(Error::Input)?;
+    let ours_model = Model::from_description(&ours)?;
+    let jpl_model = Model::from_description(&jpl)?;
+    // Side by side along x, a reach apart.
+    let gap = 1.1 * (ours_model.reach_bound() + jpl_model.reach_bound());
+    for (label, description, model, offset, colour) in [
+        (
+            "proposed 7-DOF arm",
+            &ours,
+            &ours_model,
+            DVec3::ZERO,
+            "#3b6fb6",
+        ),
+        (
+            "JPL serpentine arm",
+            &jpl,
+            &jpl_model,
+            DVec3::new(gap, 0.0, 0.0),
+            "#c07a2c",
+        ),
+    ] {
+        let cloud = sample_tool_positions(model, points, SEED)?;
+        let placed = crate::view::placed(description, offset)?;
+        arms.add_track(crate::view::still_track(
+            label,
+            "the two arms",
+            &placed,
+            &vec![0.0; placed.nq()],
+        )?)?;
+        arms.add_cloud(crate::view::PointCloud {
+            name: format!("{label}: {points} seeded tool positions"),
+            points: cloud.iter().map(|p| *p + offset).collect(),
+            colour: colour.into(),
+            size: 0.002,
+        });
+    }
+    arms.note(format!(
+        "each cloud: {points} tool positions of seeded uniform joint samples (seed {SEED})"
+    ));
+    let mut module_view = crate::view::View::new(
+        "E6: one module's workspace, r = 180 mm: pitch → arc, + roll → shell, + extension → solid (Fig. 18)",
+    );
+    for (k, (label, cloud, colour)) in [
+        ("pitch only: an arc", arc, "#b5485e"),
+        ("pitch and roll: a shell", shell, "#2a9aa8"),
+        ("all three joints: a solid", solid, "#3a9a5b"),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let offset = DVec3::new(0.45 * k as f64, 0.0, 0.0);
+        let placed = crate::view::placed(module, offset)?;
+        module_view.add_track(crate::view::still_track(
+            label,
+            "arc, shell, solid",
+            &placed,
+            &vec![0.0; placed.nq()],
+        )?)?;
+        module_view.add_cloud(crate::view::PointCloud {
+            name: label.into(),
+            points: cloud.iter().take(points).map(|p| *p + offset).collect(),
+            colour: colour.into(),
+            size: 0.0015,
+        });
+    }
+    Ok(vec![
+        ExperimentView {
+            name: "arms",
+            caption: "the proposed 7-DOF arm and the JPL serpentine arm at home, each with a subsample of its workspace cloud (E7, Fig. 20)".into(),
+            view: arms,
+        },
+        ExperimentView {
+            name: "module",
+            caption: "one r = 180 mm module: pitch sweeps an arc, roll turns it into a shell, the extension fills the solid (E6, Fig. 18)".into(),
+            view: module_view,
+        },
+    ])
+}
+
 impl Outcome for WorkspaceStudy {
     const NAME: &'static str = "workspace";
 
     fn claims(&self) -> &[Claim] {
         &self.claims
+    }
+
+    fn views(&self) -> &[ExperimentView] {
+        &self.views
     }
 
     fn write_files(&self, dir: &Path) -> Result<(), String> {

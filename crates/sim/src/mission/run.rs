@@ -456,14 +456,23 @@ fn check_mission(m: &Mission) -> Result<(), SimError> {
     Ok(())
 }
 
-fn plant_model(m: &Mission, c: &ControlSetup) -> Result<Model, SimError> {
-    let n = m.model.nq();
-    let factors = match c.plant.uncertainty {
-        Uncertainty::Nominal => return Ok(m.model.clone()),
-        Uncertainty::Seeded { fraction, seed } => ParameterFactors::seeded(n, fraction, seed),
-        Uncertainty::WorstCase { fraction } => ParameterFactors::uniform(n, fraction),
-    };
-    Ok(perturbed_model(&m.robot_description, &factors)?)
+impl Mission {
+    /// The model of the arm whose motion the mission executes: for a controlled mission the
+    /// plant's (the robot description with the plant's uncertainty drawn, as the run builds
+    /// it), for a kinematic one the nominal model. Viewers and post-processing draw the
+    /// recorded joint positions on this model, not on the nominal one.
+    pub fn executed_model(&self) -> Result<Model, SimError> {
+        let Some(c) = &self.control else {
+            return Ok(self.model.clone());
+        };
+        let n = self.model.nq();
+        let factors = match c.plant.uncertainty {
+            Uncertainty::Nominal => return Ok(self.model.clone()),
+            Uncertainty::Seeded { fraction, seed } => ParameterFactors::seeded(n, fraction, seed),
+            Uncertainty::WorstCase { fraction } => ParameterFactors::uniform(n, fraction),
+        };
+        Ok(perturbed_model(&self.robot_description, &factors)?)
+    }
 }
 
 fn disturbance(m: &Mission, c: &ControlSetup) -> Result<Box<dyn Disturbance>, SimError> {
@@ -547,7 +556,7 @@ fn run(
     let n = model.nq();
     let last = (m.duration / m.dt).round().max(1.0) as usize;
     let truth = match &m.control {
-        Some(c) => Some(plant_model(m, c)?),
+        Some(_) => Some(m.executed_model()?),
         None => None,
     };
     let executed_model = truth.as_ref().unwrap_or(model);
