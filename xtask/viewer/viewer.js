@@ -73,7 +73,16 @@ function material(colour, extra = {}) {
 if (pick) THREE.ColorManagement.enabled = false;
 THREE.Object3D.DEFAULT_UP.set(0, 0, 1);
 const host = document.getElementById('view');
-const renderer = new THREE.WebGLRenderer({ antialias: !pick, preserveDrawingBuffer: true });
+// Software WebGL (SwiftShader, llvmpipe: headless browsers, machines without a GPU) spends
+// most of a frame on multisampling; it is left off there (and by `#aa=0`).
+const gpuName = (() => {
+  const gl = document.createElement('canvas').getContext('webgl2');
+  const info = gl && gl.getExtension('WEBGL_debug_renderer_info');
+  return info ? String(gl.getParameter(info.UNMASKED_RENDERER_WEBGL)) : 'unknown';
+})();
+const softwareGl = /swiftshader|llvmpipe|software/i.test(gpuName);
+const renderer = new THREE.WebGLRenderer({ antialias: !pick && !softwareGl && params.get('aa') !== '0' });
+state.dataset.renderer = gpuName;
 if (pick) renderer.outputColorSpace = THREE.LinearSRGBColorSpace;
 renderer.setPixelRatio(pick ? 1 : window.devicePixelRatio || 1);
 host.appendChild(renderer.domElement);
@@ -127,8 +136,8 @@ for (const c of data.clouds) {
 // ---- robots ------------------------------------------------------------------------------------
 
 const Y = new THREE.Vector3(0, 1, 0);
-const cylinder = new THREE.CylinderGeometry(1, 1, 1, 20, 1, true);
-const sphere = new THREE.SphereGeometry(1, 20, 12);
+const cylinder = new THREE.CylinderGeometry(1, 1, 1, 16, 1, true);
+const sphere = new THREE.SphereGeometry(1, 16, 10);
 const box = new THREE.BoxGeometry(1, 1, 1);
 const joint = new THREE.CylinderGeometry(1, 1, 1, 16);
 const m4 = new THREE.Matrix4();
@@ -289,6 +298,8 @@ if (data.groups.length < 2) groupSelect.style.display = 'none';
 let current = null; // { group, tracks, clock (the track whose frames the slider steps) }
 let time = 0;
 let playing = false;
+let lastTable = -Infinity;
+let benchmarking = false;
 
 const fmtLength = (x) => (x === Infinity ? 'no obstacle' : Number.isFinite(x) ? `${(1000 * x).toFixed(2)} mm` : '—');
 const escape = (s) => String(s).replace(/[&<>"]/g, (c) => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;' }[c]));
@@ -367,7 +378,13 @@ function setTime(t) {
   const end = c.times[c.times.length - 1];
   const tv = current.tracks[0];
   readout.textContent = `t = ${c.times[k].toFixed(3)} s / ${end.toFixed(3)} s · frame ${k + 1}/${c.times.length} · clearance ${fmtLength(tv.minClearance[tv.frame])}`;
-  jointTable();
+  // The joint table is DOM work (hundreds of rows on a long chain): at most 4 times a second
+  // while playing, and always on the frame playback stops at.
+  const now = performance.now();
+  if (!(playing || benchmarking) || now - lastTable > 250) {
+    jointTable();
+    lastTable = now;
+  }
   render();
 }
 
@@ -497,5 +514,32 @@ else if (params.has('t')) setTime(Number(params.get('t')));
 else if (params.has('frame')) setTime(clock.times[Math.min(Number(params.get('frame')), clock.times.length - 1)]);
 else setTime(clock.times[0]);
 if (params.has('play')) playButton.onclick();
+// `#bench=SECONDS`: redraw a new frame (cycling through the group's frames) at every display
+// refresh for that long, then report the frame rate and the page's own time per frame (pose
+// update + render call) in `data-bench-fps` / `data-bench-ms`.
+if (params.has('bench')) {
+  const seconds = Number(params.get('bench')) || 3;
+  let count = 0;
+  let work = 0;
+  let t0 = null;
+  const bench = (now) => {
+    if (t0 == null) t0 = now;
+    benchmarking = true;
+    const c = current.clock;
+    const w0 = performance.now();
+    setTime(c.times[count % c.times.length]);
+    work += performance.now() - w0;
+    count++;
+    if (now - t0 < 1000 * seconds) {
+      requestAnimationFrame(bench);
+    } else {
+      benchmarking = false;
+      state.dataset.benchFps = String((1000 * count) / (now - t0));
+      state.dataset.benchMs = String(work / count);
+      state.dataset.benchFrames = String(count);
+    }
+  };
+  requestAnimationFrame(bench);
+}
 window.modexView = { data, setGroup, setTime, tracks };
 requestAnimationFrame(tick);
