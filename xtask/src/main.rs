@@ -62,6 +62,10 @@ enum Command {
         /// A `cargo xtask run` output folder to animate (its scenario is the default --scenario).
         #[arg(long)]
         run: Option<PathBuf>,
+        /// A joint trajectory to animate: CSV with `t_s` and a column per joint (`q_0`… or the
+        /// joint names), SI units.
+        #[arg(long)]
+        trajectory: Option<PathBuf>,
         /// Only these missions of the run (index; repeat the flag for several).
         #[arg(long = "mission")]
         missions: Vec<usize>,
@@ -246,6 +250,7 @@ fn main() -> ExitCode {
         robot,
         scenario,
         run,
+        trajectory,
         missions,
         output,
         force,
@@ -257,6 +262,7 @@ fn main() -> ExitCode {
             robot,
             scenario,
             run,
+            trajectory,
             missions,
             output,
             force,

@@ -323,3 +323,80 @@ fn broken_runs_and_inputs_are_errors_that_name_the_file() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("is not a modex view"));
     assert_eq!(std::fs::read_to_string(&out).unwrap(), "my notes");
 }
+
+#[test]
+fn a_joint_trajectory_file_is_animated_with_exact_poses() {
+    let dir = fresh_dir("view-trajectory");
+    stub_three(&dir);
+    let model = modex_kinematics::dissertation_7dof();
+    // Joint names for some columns, q_j for the others, an extra column, 100 rows at 100 Hz.
+    let mut csv = String::from("t_s,m1_extension,q_1,m1_pitch,q_3,q_4,q_5,m3_joint,note\n");
+    let q_at = |k: usize| -> Vec<f64> {
+        let s = k as f64 / 99.0;
+        vec![
+            0.02 * s,
+            0.5 * s,
+            0.4 * s,
+            0.01 * s,
+            -0.3 * s,
+            0.6 * s,
+            0.2 * s,
+        ]
+    };
+    for k in 0..100 {
+        let q = q_at(k);
+        let cells: Vec<String> = q.iter().map(|x| format!("{x:e}")).collect();
+        csv.push_str(&format!("{:e},{},x\n", k as f64 * 0.01, cells.join(",")));
+    }
+    let file = dir.join("reach.csv");
+    std::fs::write(&file, &csv).unwrap();
+    let out = dir.join("reach.html");
+    let o = view(
+        &dir,
+        &[
+            "dissertation-7dof",
+            "--trajectory",
+            file.to_str().unwrap(),
+            "--fps",
+            "20",
+            "-o",
+            out.to_str().unwrap(),
+        ],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let data = page_data(&std::fs::read_to_string(&out).unwrap());
+    let track = &data["tracks"][0];
+    let times = f64s(&track["times"]);
+    let tool = f64s(&track["tool"]);
+    // 20 frames per simulated second over 0.99 s: t = 0, 0.05, …, 0.95 and the last row.
+    assert_eq!(times.len(), 21);
+    assert_eq!(*times.last().unwrap(), 99.0 * 0.01);
+    for (f, t) in times.iter().enumerate() {
+        let k = (t / 0.01).round() as usize;
+        let p = modex_kinematics::tool_pose(&model, &q_at(k))
+            .unwrap()
+            .translation;
+        for i in 0..3 {
+            assert!((tool[3 * f + i] - p[i]).abs() <= 1e-12, "frame {f}");
+        }
+    }
+    assert!(track["planned"].is_null(), "a bare trajectory has no plan");
+    // A missing joint column is named.
+    std::fs::write(&file, csv.replace("m3_joint", "wrist")).unwrap();
+    let o = view(
+        &dir,
+        &[
+            "dissertation-7dof",
+            "--trajectory",
+            file.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("no column for joint 6 (`q_6` or `m3_joint`)"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}

@@ -34,6 +34,8 @@ pub struct ViewArgs {
     pub scenario: Option<PathBuf>,
     /// A `cargo xtask run` output folder.
     pub run: Option<PathBuf>,
+    /// A joint trajectory file (CSV: `t_s` and one column per joint).
+    pub trajectory: Option<PathBuf>,
     /// Only these missions of the run (indices; default all).
     pub missions: Vec<usize>,
     /// Output file (default `target/view/<name>.html`).
@@ -680,12 +682,13 @@ impl<'a> TrackRecorder<'a> {
         }
     }
 
-    /// One row. Times must increase; a non-finite q ends the track (the run stopped there).
+    /// One row (`planned` is `None` for a bare joint trajectory). Times must increase; a
+    /// non-finite q ends the track (the run stopped there).
     pub fn row(
         &mut self,
         t: f64,
         q: &[f64],
-        planned: DVec3,
+        planned: Option<DVec3>,
         executed: DVec3,
     ) -> Result<(), String> {
         if let Some((t_prev, _)) = &self.last {
@@ -705,7 +708,9 @@ impl<'a> TrackRecorder<'a> {
             return Ok(());
         }
         if self.rows.is_multiple_of(self.stride) {
-            self.track.planned.extend(f32s(planned));
+            if let Some(p) = planned {
+                self.track.planned.extend(f32s(p));
+            }
             self.track.executed.extend(f32s(executed));
         }
         while self.next_event < self.events.len() && self.events[self.next_event].0 <= t + 1e-12 {
@@ -785,7 +790,7 @@ pub fn track_from_steps(
         rec.row(
             s.time,
             q,
-            DVec3::from_array(s.reference_position),
+            Some(DVec3::from_array(s.reference_position)),
             DVec3::from_array(s.tool),
         )?;
     }
@@ -852,7 +857,100 @@ fn read_track(
         for (j, c) in cols.q.iter().enumerate() {
             q[j] = value(*c)?;
         }
-        rec.row(t, &q, p(cols.reference)?, p(cols.tool)?)
+        rec.row(t, &q, Some(p(cols.reference)?), p(cols.tool)?)
+            .map_err(|e| input(format!("{file}: line {number}: {e}")))?;
+    }
+    rec.finish()
+        .map_err(|e| input(format!("{file}: {e} after the header")))
+}
+
+/// Reads a joint trajectory file into a track of `model`: CSV with a header, a time column
+/// `t_s` (s, increasing) and one column per joint, named `q_0` … `q_{n-1}` or by the joint names
+/// of the robot (`m1_extension`, …), in SI units (m, rad); other columns are ignored. The
+/// executed tool path is the FK of each row.
+fn read_trajectory(
+    path: &Path,
+    model: &Model,
+    world: Option<&World>,
+    fps: f64,
+) -> Result<Track, CommandError> {
+    let file = path.display().to_string();
+    let text =
+        std::fs::read_to_string(path).map_err(|e| input(format!("{file}: cannot read: {e}")))?;
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines
+        .next()
+        .ok_or_else(|| input(format!("{file}: empty file")))?
+        .split(',')
+        .map(str::trim)
+        .collect();
+    let t_col = header
+        .iter()
+        .position(|h| *h == "t_s")
+        .ok_or_else(|| input(format!("{file}: the header has no time column `t_s`")))?;
+    let q_cols = model
+        .joints
+        .iter()
+        .enumerate()
+        .map(|(j, joint)| {
+            header
+                .iter()
+                .position(|h| *h == format!("q_{j}") || *h == joint.name)
+                .ok_or_else(|| {
+                    input(format!(
+                        "{file}: the header has no column for joint {j} (`q_{j}` or `{}`)",
+                        joint.name
+                    ))
+                })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let empty = World::acting_on_both(Scene::default());
+    let world = world.unwrap_or(&empty);
+    let rows = text.lines().count().saturating_sub(1);
+    let label = stem(path);
+    let mut rec = TrackRecorder::new(
+        Track::new(&label, &label, model),
+        model,
+        world,
+        &[],
+        fps,
+        rows,
+    );
+    let mut data = model.create_data();
+    let mut q = vec![0.0; model.nq()];
+    for (i, line) in lines.enumerate() {
+        let number = i + 2;
+        if line.trim().is_empty() {
+            continue;
+        }
+        let fields: Vec<&str> = line.split(',').collect();
+        if fields.len() != header.len() {
+            return Err(input(format!(
+                "{file}: line {number} has {} fields, the header {}",
+                fields.len(),
+                header.len()
+            )));
+        }
+        let value = |c: usize| -> Result<f64, CommandError> {
+            fields[c].trim().parse::<f64>().map_err(|_| {
+                input(format!(
+                    "{file}: line {number}: column `{}`: `{}` is not a number",
+                    header[c], fields[c]
+                ))
+            })
+        };
+        let t = value(t_col)?;
+        for (j, c) in q_cols.iter().enumerate() {
+            q[j] = value(*c)?;
+        }
+        let tool = if q.iter().all(|x| x.is_finite()) {
+            forward_kinematics(model, &mut data, &q)
+                .map_err(|e| input(format!("{file}: line {number}: {e}")))?;
+            data.world_from_tool.translation
+        } else {
+            DVec3::ZERO
+        };
+        rec.row(t, &q, None, tool)
             .map_err(|e| input(format!("{file}: line {number}: {e}")))?;
     }
     rec.finish()
@@ -884,6 +982,9 @@ fn stem(p: &Path) -> String {
 
 /// `cargo xtask view`: builds the view and writes it; returns the HTML file's path.
 pub fn run(args: &ViewArgs) -> Result<PathBuf, CommandError> {
+    if args.run.is_some() && args.trajectory.is_some() {
+        return Err(input("pass --run or --trajectory, not both"));
+    }
     if !(args.fps.is_finite() && args.fps > 0.0 && args.fps <= 10_000.0) {
         return Err(input(format!(
             "--fps must be a number of frames per simulated second in (0, 10000], got {}",
@@ -902,6 +1003,11 @@ pub fn run(args: &ViewArgs) -> Result<PathBuf, CommandError> {
     let scenario = scenario_path.as_deref().map(load_scenario).transpose()?;
     let name = match (&args.run, &scenario_path) {
         (Some(r), _) => stem(r),
+        (None, _) if args.trajectory.is_some() => stem(
+            args.trajectory
+                .as_deref()
+                .unwrap_or(Path::new("trajectory")),
+        ),
         (None, Some(s)) => stem(s),
         (None, None) => stem(Path::new(&args.robot)),
     };
@@ -975,6 +1081,12 @@ pub fn run(args: &ViewArgs) -> Result<PathBuf, CommandError> {
             return Err(input(
                 "the run's summary.json names no scenario file; pass --scenario",
             ));
+        }
+        (None, scenario) if args.trajectory.is_some() => {
+            let path = args.trajectory.as_deref().unwrap_or(Path::new(""));
+            let world = scenario.as_ref().map(|(f, _)| &f.scenario.world);
+            view.add_track(read_trajectory(path, &robot_model, world, args.fps)?)
+                .map_err(input)?;
         }
         (None, scenario) => {
             let n = robot_model.nq();
