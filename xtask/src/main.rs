@@ -53,35 +53,7 @@ enum Command {
     },
     /// Write a self-contained 3-D view (one HTML file, three.js inlined, works offline) of a
     /// robot, a scenario's obstacles and a run's motions; default target/view/<name>.html.
-    View {
-        /// Robot file, embedded fixture name or hyper-N.
-        robot: String,
-        /// Scenario (mission) file: obstacles, surface of influence, start configuration.
-        #[arg(long)]
-        scenario: Option<PathBuf>,
-        /// A `cargo xtask run` output folder to animate (its scenario is the default --scenario).
-        #[arg(long)]
-        run: Option<PathBuf>,
-        /// A joint trajectory to animate: CSV with `t_s` and a column per joint (`q_0`… or the
-        /// joint names), SI units.
-        #[arg(long)]
-        trajectory: Option<PathBuf>,
-        /// Only these missions of the run (index; repeat the flag for several).
-        #[arg(long = "mission")]
-        missions: Vec<usize>,
-        /// Output HTML file.
-        #[arg(short, long)]
-        output: Option<PathBuf>,
-        /// Replace an output file that is not a modex view.
-        #[arg(long)]
-        force: bool,
-        /// Frames kept per simulated second of a run (each an exact pose).
-        #[arg(long, default_value_t = 60.0)]
-        fps: f64,
-        /// Do not write the PNG still beside the HTML.
-        #[arg(long)]
-        no_screenshot: bool,
-    },
+    View(view::ViewArgs),
     /// Export a robot as URDF or MJCF.
     Export {
         /// Format.
@@ -199,7 +171,7 @@ fn run(cli: Cli) -> Result<(), String> {
                 }
             }
         }
-        Command::Run { .. } | Command::View { .. } => Err("handled in main".into()),
+        Command::Run { .. } | Command::View(_) => Err("handled in main".into()),
         Command::Sweep { config, shard, out } => sweep::run(
             &config,
             shard.as_deref(),
@@ -246,30 +218,8 @@ fn main() -> ExitCode {
     {
         return exit(run::run(scenario, out.as_deref(), *quick, *force));
     }
-    if let Command::View {
-        robot,
-        scenario,
-        run,
-        trajectory,
-        missions,
-        output,
-        force,
-        fps,
-        no_screenshot,
-    } = cli.command
-    {
-        let args = view::ViewArgs {
-            robot,
-            scenario,
-            run,
-            trajectory,
-            missions,
-            output,
-            force,
-            fps,
-            screenshot: !no_screenshot,
-        };
-        return exit(view::run(&args).map(|path| println!("{}", path.display())));
+    if let Command::View(args) = &cli.command {
+        return exit(view::run(args).map(|path| println!("{}", path.display())));
     }
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,

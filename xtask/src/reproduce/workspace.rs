@@ -482,6 +482,29 @@ pub fn run(config: &Config) -> Result<WorkspaceStudy, Error> {
     })
 }
 
+/// Adds `description`'s robot at home moved by `offset`, with `cloud` (its own frame) moved
+/// the same, to `view`; `names` are the track's label and group, `style` the cloud's CSS
+/// colour and point size (m).
+fn with_cloud(
+    view: &mut crate::view::View,
+    names: (&str, &str),
+    description: &RobotDescription,
+    offset: DVec3,
+    cloud: &[DVec3],
+    style: (&str, f64),
+) -> Result<(), Error> {
+    let placed = crate::view::placed(description, offset)?;
+    let home = vec![0.0; placed.nq()];
+    view.add_track(crate::view::still_track(names.0, names.1, &placed, &home)?)?;
+    view.add_cloud(crate::view::PointCloud {
+        name: names.0.into(),
+        points: cloud.iter().map(|p| *p + offset).collect(),
+        colour: style.0.into(),
+        size: style.1,
+    });
+    Ok(())
+}
+
 /// Points per workspace cloud in the 3-D views (a subsample: the view stays a few MB).
 const VIEW_POINTS: usize = 15_000;
 
@@ -521,19 +544,14 @@ fn views(
         ),
     ] {
         let cloud = sample_tool_positions(model, points, SEED)?;
-        let placed = crate::view::placed(description, offset)?;
-        arms.add_track(crate::view::still_track(
-            label,
-            "the two arms",
-            &placed,
-            &vec![0.0; placed.nq()],
-        )?)?;
-        arms.add_cloud(crate::view::PointCloud {
-            name: format!("{label}: {points} seeded tool positions"),
-            points: cloud.iter().map(|p| *p + offset).collect(),
-            colour: colour.into(),
-            size: 0.002,
-        });
+        with_cloud(
+            &mut arms,
+            (label, "the two arms"),
+            description,
+            offset,
+            &cloud,
+            (colour, 0.002),
+        )?;
     }
     arms.note(format!(
         "each cloud: {points} tool positions of seeded uniform joint samples (seed {SEED})"
@@ -550,19 +568,15 @@ fn views(
     .enumerate()
     {
         let offset = DVec3::new(0.45 * k as f64, 0.0, 0.0);
-        let placed = crate::view::placed(module, offset)?;
-        module_view.add_track(crate::view::still_track(
-            label,
-            "arc, shell, solid",
-            &placed,
-            &vec![0.0; placed.nq()],
-        )?)?;
-        module_view.add_cloud(crate::view::PointCloud {
-            name: label.into(),
-            points: cloud.iter().take(points).map(|p| *p + offset).collect(),
-            colour: colour.into(),
-            size: 0.0015,
-        });
+        let cloud: Vec<DVec3> = cloud.iter().take(points).copied().collect();
+        with_cloud(
+            &mut module_view,
+            (label, "arc, shell, solid"),
+            module,
+            offset,
+            &cloud,
+            (colour, 0.0015),
+        )?;
     }
     Ok(vec![
         ExperimentView {

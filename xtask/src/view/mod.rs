@@ -27,25 +27,35 @@ const VIEWER_JS: &str = include_str!("../../viewer/viewer.js");
 const PATH_POINTS: usize = 4000;
 
 /// The options of `cargo xtask view`.
+#[derive(clap::Args, Clone, Debug)]
 pub struct ViewArgs {
     /// Robot file, embedded fixture name or hyper-N.
     pub robot: String,
-    /// A scenario (mission) file: its obstacles, R_o and start configuration.
+    /// Scenario (mission) file: obstacles, surface of influence, start configuration.
+    #[arg(long)]
     pub scenario: Option<PathBuf>,
-    /// A `cargo xtask run` output folder.
+    /// A `cargo xtask run` output folder to animate (its scenario is the default --scenario).
+    #[arg(long)]
     pub run: Option<PathBuf>,
-    /// A joint trajectory file (CSV: `t_s` and one column per joint).
+    /// A joint trajectory to animate: CSV with `t_s` and a column per joint (`q_0`… or the
+    /// joint names), SI units.
+    #[arg(long)]
     pub trajectory: Option<PathBuf>,
-    /// Only these missions of the run (indices; default all).
+    /// Only these missions of the run (index; repeat the flag for several).
+    #[arg(long = "mission")]
     pub missions: Vec<usize>,
-    /// Output file (default `target/view/<name>.html`).
+    /// Output HTML file (default target/view/<name>.html).
+    #[arg(short, long)]
     pub output: Option<PathBuf>,
-    /// Overwrite an output file that is not a modex view.
+    /// Replace an output file that is not a modex view.
+    #[arg(long)]
     pub force: bool,
-    /// Frames per simulated second kept from a run.
+    /// Frames kept per simulated second of a run (each an exact pose).
+    #[arg(long, default_value_t = 60.0)]
     pub fps: f64,
-    /// Write a PNG still beside the HTML (needs Chromium).
-    pub screenshot: bool,
+    /// Do not write the PNG still beside the HTML.
+    #[arg(long)]
+    pub no_screenshot: bool,
 }
 
 /// One triangle mesh, as the page draws it.
@@ -1113,6 +1123,6 @@ pub fn run(args: &ViewArgs) -> Result<PathBuf, CommandError> {
             .join("target/view")
             .join(format!("{name}.html"))
     });
-    write(&view, &out, args.force, args.screenshot)?;
+    write(&view, &out, args.force, !args.no_screenshot)?;
     Ok(out)
 }
