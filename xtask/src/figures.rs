@@ -376,3 +376,87 @@ pub fn grid_panels(
         Ok(())
     })
 }
+
+/// A trade-off figure: each series as markers joined in order, and labelled single points
+/// (e.g. a baseline) as crosses. Both axes are log₁₀ when every value on them is positive
+/// (trade-offs span decades), linear otherwise; the axis labels say which.
+pub fn front_plot(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+    marks: &[(String, (f64, f64))],
+) -> Result<(), String> {
+    let all_x = || {
+        series
+            .iter()
+            .flat_map(|s| s.points.iter().map(|p| p.0))
+            .chain(marks.iter().map(|m| m.1.0))
+    };
+    let all_y = || {
+        series
+            .iter()
+            .flat_map(|s| s.points.iter().map(|p| p.1))
+            .chain(marks.iter().map(|m| m.1.1))
+    };
+    let log_x = all_x().all(|v| v > 0.0 && v.is_finite());
+    let log_y = all_y().all(|v| v > 0.0 && v.is_finite());
+    let tx = move |v: f64| if log_x { v.log10() } else { v };
+    let ty = move |v: f64| if log_y { v.log10() } else { v };
+    let x_desc = if log_x {
+        format!("log10 {x_label}")
+    } else {
+        x_label.to_string()
+    };
+    let y_desc = if log_y {
+        format!("log10 {y_label}")
+    } else {
+        y_label.to_string()
+    };
+    render_atomic(path, (900, 600), |root| {
+        let (x0, x1) = range(all_x().map(tx));
+        let (y0, y1) = range(all_y().map(ty));
+        let mut chart = ChartBuilder::on(root)
+            .caption(title, ("sans-serif", 22))
+            .margin(16)
+            .x_label_area_size(46)
+            .y_label_area_size(70)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .x_desc(x_desc)
+            .y_desc(y_desc)
+            .draw()
+            .map_err(|e| e.to_string())?;
+        for (k, s) in series.iter().enumerate() {
+            let color = PALETTE[k % PALETTE.len()];
+            let pts: Vec<(f64, f64)> = s.points.iter().map(|&(x, y)| (tx(x), ty(y))).collect();
+            chart
+                .draw_series(LineSeries::new(pts.iter().copied(), color.stroke_width(1)))
+                .map_err(|e| e.to_string())?;
+            chart
+                .draw_series(pts.iter().map(|&p| Circle::new(p, 4, color.filled())))
+                .map_err(|e| e.to_string())?
+                .label(s.label.clone())
+                .legend(move |(x, y)| Circle::new((x + 9, y), 4, color.filled()));
+        }
+        for (k, (label, (x, y))) in marks.iter().enumerate() {
+            let color = PALETTE[(series.len() + k) % PALETTE.len()];
+            let p = (tx(*x), ty(*y));
+            chart
+                .draw_series(std::iter::once(Cross::new(p, 8, color.stroke_width(3))))
+                .map_err(|e| e.to_string())?
+                .label(label.clone())
+                .legend(move |(x, y)| Cross::new((x + 9, y), 6, color.stroke_width(3)));
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|e| e.to_string())?;
+        Ok(())
+    })
+}

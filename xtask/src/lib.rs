@@ -1,5 +1,5 @@
 //! The modex command line's library: the dissertation's experiments as functions that return
-//! typed results (`reproduce`), the mission runner (`run`), the 3-D viewer (`view`), sweeps, benches and the writers
+//! typed results (`reproduce`), the mission runner (`run`), controller tuning (`tune`), the 3-D viewer (`view`), sweeps, benches and the writers
 //! and figures they share. `main.rs` is only the argument parsing.
 //!
 //! An experiment runs without touching the disk; its writer turns the typed result into the
@@ -26,4 +26,5 @@ pub mod reproduce;
 pub mod robots;
 pub mod run;
 pub mod sweep;
+pub mod tune;
 pub mod view;

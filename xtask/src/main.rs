@@ -1,6 +1,6 @@
 //! The modex command line (`cargo xtask …`).
 
-use xtask::{bench, eval, output, reproduce, robots, run, sweep, view};
+use xtask::{bench, eval, output, reproduce, robots, run, sweep, tune, view};
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -77,6 +77,8 @@ enum Command {
         #[arg(long)]
         states: PathBuf,
     },
+    /// Tune a controller's parameters (NSGA-II over closed-loop Monte Carlo): the error-chattering front and tuned [[controller]] tables.
+    Tune(tune::TuneArgs),
     /// Run one shard of a sweep (kind "design" or "single-link-monte-carlo"): tasks t mod N == I, one file per shard.
     Sweep {
         /// The sweep config (TOML; see docs/cluster/README.md).
@@ -171,7 +173,7 @@ fn run(cli: Cli) -> Result<(), String> {
                 }
             }
         }
-        Command::Run { .. } | Command::View(_) => Err("handled in main".into()),
+        Command::Run { .. } | Command::View(_) | Command::Tune(_) => Err("handled in main".into()),
         Command::Sweep { config, shard, out } => sweep::run(
             &config,
             shard.as_deref(),
@@ -217,6 +219,9 @@ fn main() -> ExitCode {
     } = &cli.command
     {
         return exit(run::run(scenario, out.as_deref(), *quick, *force));
+    }
+    if let Command::Tune(args) = &cli.command {
+        return exit(tune::run(args).map(|path| println!("{}", path.display())));
     }
     if let Command::View(args) = &cli.command {
         return exit(view::run(args).map(|path| println!("{}", path.display())));

@@ -78,6 +78,26 @@ pub enum ControlError {
         /// Iterations of the sign-function solver taken.
         iterations: usize,
     },
+    /// A parameter name that the law does not have (see [`crate::ControllerParams::parameter_names`]).
+    #[error("law `{law}` has no parameter `{name}` (its parameters: {})", known.join(", "))]
+    UnknownParameter {
+        /// The law (`smc`, `belbic_smc_law_b`, …).
+        law: &'static str,
+        /// The name given.
+        name: String,
+        /// The law's parameters.
+        known: Vec<&'static str>,
+    },
+    /// A joint index past the last joint of a per-joint parameter.
+    #[error("parameter `{field}`: joint {joint} does not exist (the law has {dof} joints)")]
+    JointOutOfRange {
+        /// Which parameter.
+        field: String,
+        /// The index given.
+        joint: usize,
+        /// Number of joints.
+        dof: usize,
+    },
     /// A dense factorisation refused its buffers.
     #[error(transparent)]
     Dense(#[from] modex_lie::dense::DenseError),

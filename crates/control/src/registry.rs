@@ -290,3 +290,243 @@ registered!(
     |_| { ControlLaw::BelbicSmcLawB }
 );
 registered!(Lqr, "lqr", Lqr, Lqr, |_| ControlLaw::Lqr);
+
+/// A named number (or per-joint vector) inside a law's parameters.
+enum Slot<'a> {
+    PerJoint(&'a mut Vec<f64>),
+    Scalar(&'a mut f64),
+}
+
+impl ControllerParams {
+    /// The names of this law's numeric parameters, as the scenario files' `[[controller]]`
+    /// tables spell them (what a tuner may set with [`ControllerParams::set_parameter`]).
+    /// SMC has `boundary_layer` only with the saturation switch.
+    #[must_use]
+    pub fn parameter_names(&self) -> Vec<&'static str> {
+        match self {
+            Self::ComputedTorque(_) => vec!["proportional_gain", "derivative_gain"],
+            Self::Smc(p) => match p.switching {
+                SwitchingFunction::Sign => vec!["sliding_slope", "switching_gain"],
+                SwitchingFunction::Saturation { .. } => {
+                    vec!["sliding_slope", "switching_gain", "boundary_layer"]
+                }
+            },
+            Self::BelbicSmcLawA(_) => vec![
+                "sliding_slope",
+                "emotional_gain",
+                "sensory_weight",
+                "cue_control_weight",
+                "amygdala_rate",
+                "orbitofrontal_rate",
+            ],
+            Self::BelbicSmcLawB(_) => vec![
+                "sliding_slope",
+                "emotional_gain",
+                "sensory_weight",
+                "cue_control_weight",
+                "amygdala_rate",
+                "orbitofrontal_rate",
+                "boundary_layer",
+            ],
+            Self::Lqr(_) => vec![
+                "position_weight",
+                "velocity_weight",
+                "torque_weight",
+                "gain_period_s",
+            ],
+        }
+    }
+
+    /// Whether the named parameter has one value per joint (`false`: one for the law).
+    pub fn is_per_joint(&self, name: &str) -> Result<bool, ControlError> {
+        let mut copy = self.clone();
+        Ok(matches!(copy.slot(name)?, Slot::PerJoint(_)))
+    }
+
+    /// The value of a parameter: at `joint` for a per-joint one (`None` is an error there),
+    /// the law's value for a scalar (`joint` must then be `None`).
+    pub fn parameter(&self, name: &str, joint: Option<usize>) -> Result<f64, ControlError> {
+        let mut copy = self.clone();
+        match (copy.slot(name)?, joint) {
+            (Slot::PerJoint(v), Some(j)) => {
+                v.get(j)
+                    .copied()
+                    .ok_or(joint_out_of_range(name, j, v.len()))
+            }
+            (Slot::Scalar(x), None) => Ok(*x),
+            (Slot::PerJoint(_), None) => Err(ControlError::InvalidParameter {
+                field: name.into(),
+                value: f64::NAN,
+                allowed: "read one joint at a time (it has one value per joint)",
+            }),
+            (Slot::Scalar(_), Some(j)) => Err(joint_out_of_range(name, j, 0)),
+        }
+    }
+
+    /// Sets a parameter: at `joint`, or at every joint when `joint` is `None`, for a
+    /// per-joint one; the law's value for a scalar (`joint` must be `None`). The value is
+    /// checked for finiteness here and for its range by [`ControllerParams::validate`].
+    pub fn set_parameter(
+        &mut self,
+        name: &str,
+        joint: Option<usize>,
+        value: f64,
+    ) -> Result<(), ControlError> {
+        if !value.is_finite() {
+            return Err(ControlError::InvalidParameter {
+                field: match joint {
+                    Some(j) => format!("{name}[{j}]"),
+                    None => name.into(),
+                },
+                value,
+                allowed: "finite",
+            });
+        }
+        match (self.slot(name)?, joint) {
+            (Slot::PerJoint(v), Some(j)) => {
+                let n = v.len();
+                *v.get_mut(j).ok_or(joint_out_of_range(name, j, n))? = value;
+            }
+            (Slot::PerJoint(v), None) => v.fill(value),
+            (Slot::Scalar(x), None) => *x = value,
+            (Slot::Scalar(_), Some(j)) => return Err(joint_out_of_range(name, j, 0)),
+        }
+        Ok(())
+    }
+
+    fn slot(&mut self, name: &str) -> Result<Slot<'_>, ControlError> {
+        let known = self.parameter_names();
+        let law = self.kind();
+        let slot = match (self, name) {
+            (Self::ComputedTorque(p), "proportional_gain") => {
+                Slot::PerJoint(&mut p.proportional_gain)
+            }
+            (Self::ComputedTorque(p), "derivative_gain") => Slot::PerJoint(&mut p.derivative_gain),
+            (Self::Smc(p), "sliding_slope") => Slot::PerJoint(&mut p.sliding_slope),
+            (Self::Smc(p), "switching_gain") => Slot::PerJoint(&mut p.switching_gain),
+            (
+                Self::Smc(SmcParams {
+                    switching: SwitchingFunction::Saturation { boundary_layer },
+                    ..
+                }),
+                "boundary_layer",
+            ) => Slot::PerJoint(boundary_layer),
+            (Self::BelbicSmcLawA(p), name) => match name {
+                "sliding_slope" => Slot::PerJoint(&mut p.sliding_slope),
+                "emotional_gain" => Slot::PerJoint(&mut p.emotional_gain),
+                other => {
+                    belbic_slot(&mut p.belbic, other).ok_or_else(|| unknown(law, name, known))?
+                }
+            },
+            (Self::BelbicSmcLawB(p), name) => match name {
+                "sliding_slope" => Slot::PerJoint(&mut p.sliding_slope),
+                "emotional_gain" => Slot::PerJoint(&mut p.emotional_gain),
+                "boundary_layer" => Slot::PerJoint(&mut p.boundary_layer),
+                other => {
+                    belbic_slot(&mut p.belbic, other).ok_or_else(|| unknown(law, name, known))?
+                }
+            },
+            (Self::Lqr(p), "position_weight") => Slot::PerJoint(&mut p.position_weight),
+            (Self::Lqr(p), "velocity_weight") => Slot::PerJoint(&mut p.velocity_weight),
+            (Self::Lqr(p), "torque_weight") => Slot::PerJoint(&mut p.torque_weight),
+            (Self::Lqr(p), "gain_period_s") => Slot::Scalar(&mut p.gain_period),
+            _ => return Err(unknown(law, name, known)),
+        };
+        Ok(slot)
+    }
+}
+
+fn belbic_slot<'a>(b: &'a mut crate::belbic::BelbicParams, name: &str) -> Option<Slot<'a>> {
+    Some(match name {
+        "sensory_weight" => Slot::PerJoint(&mut b.sensory_weight),
+        "cue_control_weight" => Slot::PerJoint(&mut b.cue_control_weight),
+        "amygdala_rate" => Slot::Scalar(&mut b.learning.amygdala_rate),
+        "orbitofrontal_rate" => Slot::Scalar(&mut b.learning.orbitofrontal_rate),
+        _ => return None,
+    })
+}
+
+fn unknown(law: &'static str, name: &str, known: Vec<&'static str>) -> ControlError {
+    ControlError::UnknownParameter {
+        law,
+        name: name.into(),
+        known,
+    }
+}
+
+fn joint_out_of_range(name: &str, joint: usize, dof: usize) -> ControlError {
+    ControlError::JointOutOfRange {
+        field: name.into(),
+        joint,
+        dof,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_named_parameter_reads_back_what_was_set() {
+        let all = [
+            ControllerParams::Smc(SmcParams::e8().with_boundary_layer(vec![0.1; 3])),
+            ControllerParams::BelbicSmcLawA(BelbicSmcLawAParams::e8()),
+            ControllerParams::BelbicSmcLawB(BelbicSmcLawBParams::e8()),
+            ControllerParams::ComputedTorque(
+                ComputedTorqueParams::critically_damped(3, 10.0).unwrap(),
+            ),
+        ];
+        for base in all {
+            for name in base.parameter_names() {
+                let mut p = base.clone();
+                if p.is_per_joint(name).unwrap() {
+                    p.set_parameter(name, Some(1), 0.25).unwrap();
+                    assert_eq!(p.parameter(name, Some(1)).unwrap(), 0.25, "{name}");
+                    assert_eq!(
+                        p.parameter(name, Some(0)).unwrap(),
+                        base.parameter(name, Some(0)).unwrap(),
+                        "{name}: joint 0 untouched"
+                    );
+                    p.set_parameter(name, None, 0.5).unwrap();
+                    assert!((0..3).all(|j| p.parameter(name, Some(j)).unwrap() == 0.5));
+                } else {
+                    p.set_parameter(name, None, 0.25).unwrap();
+                    assert_eq!(p.parameter(name, None).unwrap(), 0.25, "{name}");
+                }
+                p.validate(3).unwrap();
+            }
+        }
+    }
+
+    #[test]
+    fn bad_names_joints_and_values_are_named_errors() {
+        let mut smc = ControllerParams::Smc(SmcParams::e8());
+        let e = smc.set_parameter("boundary_layer", None, 0.1).unwrap_err();
+        assert!(
+            matches!(&e, ControlError::UnknownParameter { law: "smc", name, known } if name == "boundary_layer" && known.len() == 2),
+            "{e}"
+        );
+        let e = smc
+            .set_parameter("switching_gain", Some(3), 1.0)
+            .unwrap_err();
+        assert!(
+            matches!(
+                e,
+                ControlError::JointOutOfRange {
+                    joint: 3,
+                    dof: 3,
+                    ..
+                }
+            ),
+            "{e}"
+        );
+        let e = smc
+            .set_parameter("sliding_slope", None, f64::NAN)
+            .unwrap_err();
+        assert!(e.to_string().contains("sliding_slope"), "{e}");
+        let mut b = ControllerParams::BelbicSmcLawB(BelbicSmcLawBParams::e8());
+        let e = b.set_parameter("amygdala_rate", Some(0), 1.0).unwrap_err();
+        assert!(matches!(e, ControlError::JointOutOfRange { .. }), "{e}");
+        assert!(b.parameter("emotional_gain", None).is_err());
+    }
+}

@@ -85,5 +85,20 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+/// One tuning evaluation's unit of work on one core: one E8 draw (7.5 s at h = 10⁻⁵, 750 000
+/// plant steps) of law B with the printed gains, under eq. 78 on a ±10 % plant (target ≤ 1 s).
+fn bench_tuning(c: &mut Criterion) {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/tuning");
+    let config = modex_design_opt::load_tuning_file(&root.join("e8-law-b.toml")).unwrap();
+    let problem = modex_design_opt::TuningProblem::new(config).unwrap();
+    let params = problem.config().controller.clone();
+    let mut g = c.benchmark_group("tuning");
+    g.sample_size(10);
+    g.bench_function("e8_law_b_one_draw_7.5s_h1e-5", |b| {
+        b.iter(|| black_box(problem.run_draw(&params, 0).unwrap()))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench, bench_tuning);
 criterion_main!(benches);

@@ -68,6 +68,23 @@ pub enum DesignError {
     /// A dynamic computation failed.
     #[error(transparent)]
     Dynamics(#[from] modex_dynamics::DynamicsError),
+    /// A config file could not be read, parsed or validated (located to its line and key).
+    #[error(transparent)]
+    File(Box<modex_kinematics::error::LocatedError>),
+    /// A tuning checkpoint could not be used.
+    #[error("checkpoint {}: {problem}", path.display())]
+    Checkpoint {
+        /// The file.
+        path: std::path::PathBuf,
+        /// What is wrong.
+        problem: String,
+    },
+    /// A controller's parameters were refused.
+    #[error(transparent)]
+    Control(#[from] modex_control::ControlError),
+    /// A closed-loop or mission run failed.
+    #[error(transparent)]
+    Sim(#[from] modex_sim::SimError),
     /// Running or merging a sweep failed (files, shards, config hashes).
     #[error(transparent)]
     Sweep(#[from] modex_sweep::SweepError),

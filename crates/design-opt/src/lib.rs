@@ -6,6 +6,7 @@ pub mod error;
 pub mod nsga2;
 pub mod numeric;
 pub mod pareto;
+pub mod tuning;
 pub mod units;
 pub mod utility;
 pub mod zdt;
@@ -22,5 +23,10 @@ pub use error::DesignError;
 pub use nsga2::{Candidate, CandidateId, Nsga2, Nsga2Options, Nsga2Report, Problem, Variable};
 pub use numeric::{NumericAlternative, NumericConfig, numeric_alternatives};
 pub use pareto::{Sense, hypervolume_2d, non_dominated};
+pub use tuning::file::{load_tuning_file, parse_tuning_str};
+pub use tuning::{
+    Assessment, TunedController, TunedParameter, TuningConfig, TuningProblem, TuningReport,
+    TuningSweep, TuningSweepConfig, tune,
+};
 pub use units::{Torque, Volume};
 pub use utility::{Decision, UtilityConfig, argmax, decide_default, decide_linear};

@@ -8,6 +8,12 @@
 //! pair share the pair's stream). Evaluations run in parallel and are collected in index
 //! order, so a run is bit-identical for any number of threads.
 //!
+//! Constraints are handled by Deb's constrained domination (Deb 2000; NSGA-II paper §VI): a
+//! candidate's total constraint violation (≥ 0, 0 = feasible) is told with its objectives;
+//! every feasible candidate ranks before every infeasible one, feasible ones are sorted on
+//! their objectives, infeasible ones by their violation alone. With no violations told the
+//! search is exactly the unconstrained one.
+//!
 //! The loop is also available as ask/tell ([`Nsga2::ask`], [`Nsga2::tell`]) so that one
 //! generation's evaluations can be sharded over machines (see [`crate::sweep`]); the state is
 //! serde-serialisable between the two.
@@ -226,7 +232,12 @@ pub struct Individual {
     pub candidate: Candidate,
     /// Its objectives, in their own senses.
     pub objectives: Vec<f64>,
-    /// Its front in the last survival sort (0 = non-dominated).
+    /// Its total constraint violation (0 = feasible; absent in files written before
+    /// constraints were told).
+    #[serde(default)]
+    pub violation: f64,
+    /// Its front in the last survival sort (0 = non-dominated; infeasible members rank after
+    /// every feasible front, by violation).
     pub rank: usize,
     /// Its crowding distance in that front (∞ at the extremes; `null` in JSON).
     #[serde(with = "infinity_as_null")]
@@ -255,6 +266,8 @@ mod infinity_as_null {
 struct Workspace {
     pareto: ParetoWorkspace,
     minimised: Vec<f64>,
+    feasible: Vec<usize>,
+    fronts: Vec<Vec<usize>>,
     selected: Vec<usize>,
 }
 
@@ -320,10 +333,14 @@ impl Nsga2 {
         &self.population
     }
 
-    /// The non-dominated members of the current population (rank 0).
+    /// The non-dominated feasible members of the current population (rank 0, no
+    /// violation; empty when no member is feasible).
     #[must_use]
     pub fn pareto_front(&self) -> Vec<&Individual> {
-        self.population.iter().filter(|i| i.rank == 0).collect()
+        self.population
+            .iter()
+            .filter(|i| i.rank == 0 && i.violation == 0.0)
+            .collect()
     }
 
     /// The candidates to evaluate next: the initial population, then each generation's
@@ -345,6 +362,18 @@ impl Nsga2 {
     /// senses) and runs the (μ + λ) survival. Errors, leaving the state unchanged, on a count
     /// or length mismatch or a non-finite objective.
     pub fn tell(&mut self, objectives: Vec<Vec<f64>>) -> Result<(), DesignError> {
+        let feasible = vec![0.0; objectives.len()];
+        self.tell_constrained(objectives, feasible)
+    }
+
+    /// [`Nsga2::tell`] with each candidate's total constraint violation (finite, ≥ 0; 0 =
+    /// feasible): survival by constrained domination (see the module docs). The objectives
+    /// of an infeasible candidate must still be finite; they do not affect its rank.
+    pub fn tell_constrained(
+        &mut self,
+        objectives: Vec<Vec<f64>>,
+        violations: Vec<f64>,
+    ) -> Result<(), DesignError> {
         if self.pending.is_empty() {
             return Err(DesignError::Empty {
                 what: "candidates awaiting objectives (call ask first)",
@@ -357,22 +386,37 @@ impl Nsga2 {
                 got: objectives.len(),
             });
         }
-        for (c, row) in self.pending.iter().zip(&objectives) {
+        if violations.len() != self.pending.len() {
+            return Err(DesignError::DimensionMismatch {
+                what: "constraint violations (one per candidate)".into(),
+                expected: self.pending.len(),
+                got: violations.len(),
+            });
+        }
+        for ((c, row), &v) in self.pending.iter().zip(&objectives).zip(&violations) {
             check_objectives(c.id, row, self.senses.len())?;
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(DesignError::invalid(
+                    format!(
+                        "constraint violation of candidate {}/{} (generation/index)",
+                        c.id.generation, c.id.index
+                    ),
+                    v,
+                    "finite and >= 0 (0 = feasible)",
+                ));
+            }
         }
         let offspring = std::mem::take(&mut self.pending);
         let mut all = std::mem::take(&mut self.population);
-        all.extend(
-            offspring
-                .into_iter()
-                .zip(objectives)
-                .map(|(candidate, objectives)| Individual {
-                    candidate,
-                    objectives,
-                    rank: 0,
-                    crowding: 0.0,
-                }),
-        );
+        all.extend(offspring.into_iter().zip(objectives).zip(violations).map(
+            |((candidate, objectives), violation)| Individual {
+                candidate,
+                objectives,
+                violation,
+                rank: 0,
+                crowding: 0.0,
+            },
+        ));
         self.population = self.survive(all);
         self.generation += 1;
         Ok(())
@@ -383,32 +427,68 @@ impl Nsga2 {
     fn survive(&mut self, mut all: Vec<Individual>) -> Vec<Individual> {
         let m = self.senses.len();
         let ws = &mut self.workspace;
+        // The feasible members, in order: with no violations this is everyone, and the sort
+        // below is the unconstrained one.
+        ws.feasible.clear();
+        ws.feasible
+            .extend((0..all.len()).filter(|&i| all[i].violation == 0.0));
         ws.minimised.clear();
-        for ind in &all {
+        for &i in &ws.feasible {
             ws.minimised.extend(
-                ind.objectives
+                all[i]
+                    .objectives
                     .iter()
                     .zip(&self.senses)
                     .map(|(&f, s)| s.to_minimised(f)),
             );
         }
         ws.pareto.sort(&ws.minimised, m);
-        for (i, ind) in all.iter_mut().enumerate() {
-            ind.rank = ws.pareto.rank[i];
-            ind.crowding = ws.pareto.crowding[i];
+        for (k, &i) in ws.feasible.iter().enumerate() {
+            all[i].rank = ws.pareto.rank[k];
+            all[i].crowding = ws.pareto.crowding[k];
+        }
+        // Fronts as lists of indices into `all`: the feasible fronts, then one front per
+        // distinct violation, least violated first.
+        ws.fronts.clear();
+        for f in 0..ws.pareto.fronts() {
+            ws.fronts
+                .push(ws.pareto.front(f).iter().map(|&k| ws.feasible[k]).collect());
+        }
+        let mut infeasible: Vec<usize> =
+            (0..all.len()).filter(|&i| all[i].violation > 0.0).collect();
+        infeasible.sort_by(|&a, &b| {
+            all[a]
+                .violation
+                .total_cmp(&all[b].violation)
+                .then(a.cmp(&b))
+        });
+        let violations: Vec<f64> = infeasible.iter().map(|&i| all[i].violation).collect();
+        let mut start = 0;
+        while start < infeasible.len() {
+            let end = start
+                + violations[start..]
+                    .iter()
+                    .take_while(|&&v| v == violations[start])
+                    .count();
+            let rank = ws.fronts.len();
+            for &i in &infeasible[start..end] {
+                all[i].rank = rank;
+                all[i].crowding = 0.0;
+            }
+            ws.fronts.push(infeasible[start..end].to_vec());
+            start = end;
         }
         let n = self.options.population;
         ws.selected.clear();
-        for f in 0..ws.pareto.fronts() {
-            let front = ws.pareto.front(f);
+        for front in &ws.fronts {
             if ws.selected.len() + front.len() <= n {
                 ws.selected.extend_from_slice(front);
             } else {
                 let start = ws.selected.len();
                 ws.selected.extend_from_slice(front);
-                let crowding = &ws.pareto.crowding;
-                ws.selected[start..]
-                    .sort_unstable_by(|&a, &b| crowding[b].total_cmp(&crowding[a]).then(a.cmp(&b)));
+                ws.selected[start..].sort_unstable_by(|&a, &b| {
+                    all[b].crowding.total_cmp(&all[a].crowding).then(a.cmp(&b))
+                });
                 ws.selected.truncate(n);
             }
             if ws.selected.len() >= n {
@@ -599,10 +679,13 @@ pub struct Nsga2Report {
 }
 
 impl Nsga2Report {
-    /// The non-dominated members of the final population.
+    /// The non-dominated feasible members of the final population.
     #[must_use]
     pub fn pareto_front(&self) -> Vec<&Individual> {
-        self.population.iter().filter(|i| i.rank == 0).collect()
+        self.population
+            .iter()
+            .filter(|i| i.rank == 0 && i.violation == 0.0)
+            .collect()
     }
 }
 

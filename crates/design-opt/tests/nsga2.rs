@@ -377,3 +377,56 @@ fn crowding_distance_of_a_line() {
     assert!((ws.crowding[0] - expect(0.1, 0.8)).abs() < 1e-15);
     assert!((ws.crowding[4] - expect(0.4, 1.0)).abs() < 1e-15);
 }
+
+/// Constrained domination: with x ∈ [0, 1], objectives (x, 1 − x) and the constraint
+/// x ≥ 0.6 (violation max(0, 0.6 − x)), every survivor of a few generations is feasible and
+/// the front lies on [0.6, 1]; an infeasible member never outranks a feasible one.
+#[test]
+fn constrained_domination_keeps_the_feasible_side() {
+    use modex_design_opt::nsga2::{Nsga2, Nsga2Options, Variable};
+    use modex_design_opt::pareto::Sense;
+    let mut nsga = Nsga2::new(
+        vec![Variable::continuous("x", 0.0, 1.0)],
+        vec![Sense::Minimise, Sense::Minimise],
+        Nsga2Options {
+            population: 20,
+            generations: 10,
+            seed: 7,
+            ..Nsga2Options::default()
+        },
+    )
+    .unwrap();
+    for _ in 0..10 {
+        let xs: Vec<f64> = nsga.ask().iter().map(|c| c.variables[0]).collect();
+        let objectives = xs.iter().map(|&x| vec![x, 1.0 - x]).collect();
+        let violations = xs.iter().map(|&x| (0.6 - x).max(0.0)).collect();
+        nsga.tell_constrained(objectives, violations).unwrap();
+        let pop = nsga.population();
+        let worst_feasible = pop
+            .iter()
+            .filter(|i| i.violation == 0.0)
+            .map(|i| i.rank)
+            .max();
+        let best_infeasible = pop
+            .iter()
+            .filter(|i| i.violation > 0.0)
+            .map(|i| i.rank)
+            .min();
+        if let (Some(f), Some(i)) = (worst_feasible, best_infeasible) {
+            assert!(f < i, "feasible rank {f} vs infeasible {i}");
+        }
+    }
+    assert!(nsga.population().iter().all(|i| i.violation == 0.0));
+    let front = nsga.pareto_front();
+    assert!(!front.is_empty());
+    assert!(front.iter().all(|i| i.candidate.variables[0] >= 0.6));
+    // A violation that is not a number is refused, naming the candidate.
+    let n = nsga.ask().len();
+    let e = nsga
+        .tell_constrained(vec![vec![0.0, 0.0]; n], vec![f64::NAN; n])
+        .unwrap_err();
+    assert!(
+        e.to_string().contains("constraint violation of candidate"),
+        "{e}"
+    );
+}

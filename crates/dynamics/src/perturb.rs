@@ -30,7 +30,13 @@ impl ParameterFactors {
     /// `ChaCha8Rng::seed_from_u64(seed)`: lengths first, then masses, in joint order.
     #[must_use]
     pub fn seeded(n: usize, max_delta: f64, seed: u64) -> Self {
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        Self::drawn(n, max_delta, &mut ChaCha8Rng::seed_from_u64(seed))
+    }
+
+    /// Factors 1 + δ with δ ~ U[−max_delta, max_delta] drawn from `rng` (lengths first, then
+    /// masses, in joint order): one stream per draw, as DESIGN §9 asks
+    /// (`seed_from_u64(seed)` then `set_stream(draw)`).
+    pub fn drawn(n: usize, max_delta: f64, rng: &mut impl rand::Rng) -> Self {
         let mut draw = || {
             1.0 + if max_delta > 0.0 {
                 rng.random_range(-max_delta..=max_delta)

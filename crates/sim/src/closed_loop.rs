@@ -95,6 +95,10 @@ pub struct JointMetrics {
     pub robust_power_above_50hz: Option<f64>,
     /// RMS of the control input.
     pub effort_rms: f64,
+    /// Largest |u| of the control input (N or N·m), for actuator limits. Absent in results
+    /// written before it was recorded.
+    #[serde(default)]
+    pub effort_max: f64,
 }
 
 /// How a run ended.
@@ -148,6 +152,7 @@ struct Accumulator {
     last_sign: f64,
     sign_changes: u64,
     effort_sq: f64,
+    effort_max: f64,
 }
 
 /// The closed loop advanced in pieces: the same run as [`run_closed_loop`], stopped and
@@ -333,6 +338,7 @@ impl ClosedLoop {
                 a.cycle_max = a.cycle_max.max(e.abs());
                 a.cycle_max_s = a.cycle_max_s.max(out.sliding[i].abs());
                 a.effort_sq += out.tau[i] * out.tau[i];
+                a.effort_max = a.effort_max.max(out.tau[i].abs());
                 if let Some(last) = a.last_robust {
                     a.tv += (r - last).abs();
                 }
@@ -431,6 +437,7 @@ impl ClosedLoop {
                     .keep_robust_series
                     .then(|| spectrum.fraction_above(&self.robust_series[i], self.ts, 50.0)),
                 effort_rms: (a.effort_sq / m).sqrt(),
+                effort_max: a.effort_max,
             })
             .collect()
     }

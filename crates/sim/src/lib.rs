@@ -23,7 +23,8 @@ pub use guard::{Divergence, DivergenceGuard, preflight_step_check};
 pub use joint_reference::{CosineReference, JointReference, SampledJointReference};
 pub use linearisation::StepLinearisation;
 pub use mission::{
-    Mission, MissionEvent, MissionFile, MissionObserver, MissionRun, MissionStep, NoObserver,
-    StepRecorder, Verdict, load_mission_file, run_mission, run_mission_with,
+    ControllerTable, Mission, MissionEvent, MissionFile, MissionObserver, MissionRun, MissionStep,
+    NoObserver, StepRecorder, Verdict, controller_table, load_mission_file, run_mission,
+    run_mission_with,
 };
 pub use plant::{Integrator, Plant, PlantState};

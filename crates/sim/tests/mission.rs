@@ -479,3 +479,41 @@ proptest::proptest! {
         proptest::prop_assert!(!run.verdict.to_string().contains("NaN"), "{}", run.verdict);
     }
 }
+
+/// A controller written by `controller_table` (what a tuner hands out) is read back by a
+/// mission file bit for bit, for every law.
+#[test]
+fn a_written_controller_table_reads_back_exactly() {
+    use modex_control::{
+        BelbicSmcLawAParams, BelbicSmcLawBParams, ComputedTorqueParams, ControllerParams,
+        LqrParams, SmcParams,
+    };
+    let odd = 0.1 + 0.2; // not a short decimal: the write must keep every bit
+    let mut laws = vec![
+        ControllerParams::Smc(SmcParams::e9()),
+        ControllerParams::Smc(SmcParams::e9().with_boundary_layer(vec![odd; 7])),
+        ControllerParams::BelbicSmcLawA(BelbicSmcLawAParams::e9()),
+        ControllerParams::BelbicSmcLawB(BelbicSmcLawBParams::e9()),
+        ControllerParams::ComputedTorque(ComputedTorqueParams::critically_damped(7, odd).unwrap()),
+        ControllerParams::Lqr(LqrParams {
+            position_weight: vec![1e6; 7],
+            velocity_weight: vec![odd; 7],
+            torque_weight: vec![0.04; 7],
+            gain_period: 0.01,
+        }),
+    ];
+    laws[0]
+        .set_parameter("switching_gain", Some(3), odd)
+        .unwrap();
+    for (i, params) in laws.iter().enumerate() {
+        let label = format!("tuned {i}");
+        let text = scene_only(&modex_sim::controller_table(&label, params));
+        let f = mission_file(&text);
+        let control = f.missions[0]
+            .control
+            .as_ref()
+            .expect("a controlled mission");
+        assert_eq!(control.label, label);
+        assert_eq!(&control.params, params, "law {}", params.kind());
+    }
+}

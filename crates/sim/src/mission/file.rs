@@ -283,15 +283,109 @@ impl Ctx<'_> {
     }
 }
 
+/// A scenario file's `[[controller]]` table (label, law and the law's parameters, as the
+/// module docs list them), for other files that embed one: a tuning config's base controller.
+/// Deserialise it from the file's text, then read it with [`ControllerTable::params`].
+#[derive(Deserialize)]
+#[serde(transparent)]
+pub struct ControllerTable(Spanned<FileController>);
+
+impl ControllerTable {
+    /// The label and parameters for a robot of `dof` joints (`None` for `law = "none"`);
+    /// errors are located in `text` (the whole file named `file` the table was read from)
+    /// and their keys start with `key` (e.g. `controller`).
+    pub fn params(
+        &self,
+        file: &str,
+        text: &str,
+        key: &str,
+        dof: usize,
+    ) -> Result<Option<(String, ControllerParams)>, Box<modex_kinematics::error::LocatedError>>
+    {
+        controller_params(&Ctx { file, text }, key, &self.0, dof)
+    }
+}
+
+/// The `[[controller]]` table of `params` under `label`, in the scenario files' form: a
+/// mission file that holds it runs that controller, and [`ControllerTable::params`] reads it
+/// back bit for bit (values are written in Rust's shortest round-trip form).
+#[must_use]
+pub fn controller_table(label: &str, params: &ControllerParams) -> String {
+    use std::fmt::Write;
+    let mut out = String::from("[[controller]]\n");
+    let list = |v: &[f64]| {
+        let items: Vec<String> = v.iter().map(|x| format!("{x:?}")).collect();
+        format!("[{}]", items.join(", "))
+    };
+    let mut line = |k: &str, v: String| {
+        let _ = writeln!(out, "{k} = {v}");
+    };
+    line("label", format!("{label:?}"));
+    let belbic = |line: &mut dyn FnMut(&str, String), b: &BelbicParams| {
+        line("sensory_weight", list(&b.sensory_weight));
+        line("cue_control_weight", list(&b.cue_control_weight));
+        line("amygdala_rate", format!("{:?}", b.learning.amygdala_rate));
+        line(
+            "orbitofrontal_rate",
+            format!("{:?}", b.learning.orbitofrontal_rate),
+        );
+        line("normalised_learning", b.learning.normalised.to_string());
+    };
+    match params {
+        ControllerParams::Smc(p) => {
+            line("law", "\"smc\"".into());
+            line("sliding_slope", list(&p.sliding_slope));
+            line("switching_gain", list(&p.switching_gain));
+            if let SwitchingFunction::Saturation { boundary_layer } = &p.switching {
+                line("boundary_layer", list(boundary_layer));
+            }
+        }
+        ControllerParams::BelbicSmcLawA(p) => {
+            line("law", "\"belbic-smc-a\"".into());
+            line("sliding_slope", list(&p.sliding_slope));
+            line("emotional_gain", list(&p.emotional_gain));
+            belbic(&mut line, &p.belbic);
+            line(
+                "cue_error_weight",
+                match p.cue_error_weight {
+                    CueErrorWeight::AbsoluteError => "\"absolute_error\"",
+                    CueErrorWeight::StateIncrement => "\"state_increment\"",
+                }
+                .into(),
+            );
+        }
+        ControllerParams::BelbicSmcLawB(p) => {
+            line("law", "\"belbic-smc-b\"".into());
+            line("sliding_slope", list(&p.sliding_slope));
+            line("emotional_gain", list(&p.emotional_gain));
+            belbic(&mut line, &p.belbic);
+            line("boundary_layer", list(&p.boundary_layer));
+        }
+        ControllerParams::ComputedTorque(p) => {
+            line("law", "\"computed-torque\"".into());
+            line("proportional_gain", list(&p.proportional_gain));
+            line("derivative_gain", list(&p.derivative_gain));
+        }
+        ControllerParams::Lqr(p) => {
+            line("law", "\"lqr\"".into());
+            line("position_weight", list(&p.position_weight));
+            line("velocity_weight", list(&p.velocity_weight));
+            line("torque_weight", list(&p.torque_weight));
+            line("gain_period_s", format!("{:?}", p.gain_period));
+        }
+    }
+    out
+}
+
 fn controller_params(
     ctx: &Ctx,
-    i: usize,
+    prefix: &str,
     c: &Spanned<FileController>,
     n: usize,
 ) -> Result<Option<(String, ControllerParams)>, Located> {
     let f = c.get_ref();
     let law = *f.law.get_ref();
-    let key = |k: &str| format!("controller[{i}].{k}");
+    let key = |k: &str| format!("{prefix}.{k}");
     let label = f.label.as_ref().map(|l| l.get_ref().trim().to_string());
     if let Some(l) = &f.label
         && l.get_ref().trim().is_empty()
@@ -498,7 +592,7 @@ fn controller_params(
     };
     params
         .validate(n)
-        .map_err(|e| ctx.error(&c.span(), format!("controller[{i}]"), "", e.to_string()))?;
+        .map_err(|e| ctx.error(&c.span(), prefix, "", e.to_string()))?;
     Ok(Some((
         label.unwrap_or_else(|| law_name(law).to_string()),
         params,
@@ -696,7 +790,8 @@ pub fn parse_mission_file(
     }
     let mut controllers = Vec::new();
     for (i, c) in sections.controller.iter().enumerate() {
-        controllers.push(controller_params(&ctx, i, c, n).map_err(located)?);
+        controllers
+            .push(controller_params(&ctx, &format!("controller[{i}]"), c, n).map_err(located)?);
     }
     let mut plants = Vec::new();
     for (i, p) in sections.plant.iter().enumerate() {

@@ -33,7 +33,9 @@ mod file;
 mod run;
 mod window;
 
-pub use file::{MissionFile, load_mission_file, parse_mission_file};
+pub use file::{
+    ControllerTable, MissionFile, controller_table, load_mission_file, parse_mission_file,
+};
 pub use run::{run_mission, run_mission_with};
 
 use crate::guard::{Divergence, DivergenceGuard};

@@ -1,0 +1,897 @@
+//! Controller tuning (the dissertation's future work, "parameter tuning techniques"): for a
+//! robot, a joint reference, an uncertainty distribution and a disturbance, search a
+//! controller's parameters with NSGA-II for the error–chattering trade-off over seeded
+//! Monte-Carlo draws of the plant.
+//!
+//! - **Objectives** (both minimised). Tracking error: per draw, the worst joint's RMS error
+//!   over the last complete cycle (the whole run without cycles), each joint divided by its
+//!   `error_scale` so that metres and radians compare; chattering: per draw, the total
+//!   variation per second of the robust input, summed over the joints. Each is aggregated
+//!   over the draws (worst draw, or mean).
+//! - **Constraints** (constrained domination, see [`crate::nsga2`]): no draw may diverge (a
+//!   diverged draw adds 1 + the share of the run it did not reach), and no joint's |u| may
+//!   exceed its torque limit (each adds its excess ratio max(0, |u|max/limit − 1)).
+//! - **Draws.** Draw d's plant has lengths and masses × (1 + δ), δ ~ U[−Δ, Δ] from
+//!   `ChaCha8Rng::seed_from_u64(seed)` with `set_stream(d)`; its eq. 79 disturbance seed is
+//!   the stream's next draw. Every candidate meets the same plants (common random numbers),
+//!   so candidates differ by their gains only, and a result depends on (config, candidate,
+//!   draw) alone — never on the thread or the shard.
+//! - **Sharding.** One generation's evaluations are a [`TuningSweep`] of candidates × draws
+//!   tasks, run in-process by [`tune`] or as shards on many machines and merged.
+
+pub mod file;
+
+use crate::error::DesignError;
+use crate::nsga2::{Candidate, CandidateId, Nsga2, Nsga2Options, Variable};
+use crate::pareto::Sense;
+use modex_control::ControllerParams;
+use modex_dynamics::perturb::{ParameterFactors, perturbed_model};
+use modex_kinematics::{Model, RobotDescription};
+use modex_sim::{
+    CaseStudyDisturbance, CosineReference, Disturbance, JointMetrics, JointReference, LoopOptions,
+    NoDisturbance, Plant, RunStatus, SampledJointReference, SingleLinkDisturbance, run_closed_loop,
+};
+use modex_sweep::Sweep;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// The objectives' senses: tracking error and chattering, both minimised.
+pub const SENSES: [Sense; 2] = [Sense::Minimise, Sense::Minimise];
+
+/// Names of the objectives, in the order of [`Assessment::objectives`].
+pub const OBJECTIVES: [&str; 2] = ["tracking_error", "chattering"];
+
+/// The joint reference the controller tracks.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TrackingReference {
+    /// q_d,j(t) = a_j (1 − cos(2πt/T_p)) (SPEC E8's form).
+    Cosine(CosineReference),
+    /// A sampled reference (a mission's IK output, a file), interpolated linearly.
+    Sampled(SampledJointReference),
+}
+
+impl TrackingReference {
+    /// The reference as the closed loop reads it.
+    #[must_use]
+    pub fn as_reference(&self) -> &dyn JointReference {
+        match self {
+            Self::Cosine(c) => c,
+            Self::Sampled(s) => s,
+        }
+    }
+}
+
+/// The disturbance torque of every draw.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TuningDisturbance {
+    /// None.
+    None,
+    /// Eq. 78 (SPEC E8, three joints).
+    Eq78,
+    /// Eq. 79 (SPEC E9, seven joints), its random factors held for `hold` s and seeded per
+    /// draw.
+    Eq79 {
+        /// Hold period of the random factors (s).
+        hold: f64,
+    },
+}
+
+/// What a controller is tuned on: the robot, the reference, the loop and the draws.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrackingTask {
+    /// The nominal robot (the controller's model; draws perturb it into plants).
+    pub robot: RobotDescription,
+    /// The reference; the plant starts at its value and rate at t = 0.
+    pub reference: TrackingReference,
+    /// The disturbance.
+    pub disturbance: TuningDisturbance,
+    /// Plant step, control rate, duration, cycle, integrator and divergence guard.
+    pub options: LoopOptions,
+    /// Largest relative change Δ of every length and mass, in [0, 1).
+    pub uncertainty: f64,
+    /// Monte-Carlo draws per evaluation (≥ 1).
+    pub draws: u64,
+    /// Seed of the draws.
+    pub seed: u64,
+}
+
+/// How a gene maps to a parameter's value.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Scale {
+    /// The gene is the value.
+    Linear,
+    /// The gene is log₁₀ of the value (for gains that span decades; bounds > 0).
+    Log,
+}
+
+/// One searched parameter of the controller.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TunedParameter {
+    /// The law's parameter, as scenario files name it (`sliding_slope`, `switching_gain`, …).
+    pub parameter: String,
+    /// One joint; `None`: every joint of a per-joint parameter (or the law's scalar).
+    pub joint: Option<usize>,
+    /// The value multiplies the base controller's value(s) instead of replacing them (keeps
+    /// the ratios between joints, e.g. K_r = k·(4 N, 2 N·m, 1.5 N·m)).
+    pub relative: bool,
+    /// Smallest value (or factor).
+    pub lower: f64,
+    /// Largest value (or factor).
+    pub upper: f64,
+    /// Linear or logarithmic search.
+    pub scale: Scale,
+}
+
+impl TunedParameter {
+    /// The name of its decision variable, e.g. `switching_gain[2]` or `×sliding_slope`.
+    #[must_use]
+    pub fn name(&self) -> String {
+        let base = match self.joint {
+            Some(j) => format!("{}[{j}]", self.parameter),
+            None => self.parameter.clone(),
+        };
+        if self.relative {
+            format!("{base} (factor)")
+        } else {
+            base
+        }
+    }
+
+    fn variable(&self) -> Variable {
+        match self.scale {
+            Scale::Linear => Variable::continuous(&self.name(), self.lower, self.upper),
+            Scale::Log => {
+                Variable::continuous(&self.name(), self.lower.log10(), self.upper.log10())
+            }
+        }
+    }
+
+    /// The parameter's value (or factor) of a decoded gene.
+    #[must_use]
+    pub fn value(&self, gene: f64) -> f64 {
+        match self.scale {
+            Scale::Linear => gene,
+            // Clamped so that 10^log10(upper) cannot land one ulp above the bound.
+            Scale::Log => 10f64.powf(gene).clamp(self.lower, self.upper),
+        }
+    }
+}
+
+/// How the draws' values combine into an objective.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Aggregate {
+    /// The worst draw (robust tuning).
+    Worst,
+    /// The mean over the draws.
+    Mean,
+}
+
+/// How runs are scored.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scoring {
+    /// Worst or mean over the draws.
+    pub aggregate: Aggregate,
+    /// Per joint, the error that counts as 1 (m or rad): the tracking error is
+    /// max_j RMS_j / scale_j.
+    pub error_scale: Vec<f64>,
+    /// Per joint, the largest |u| allowed (N or N·m); `None`: unconstrained.
+    pub torque_limit: Option<Vec<f64>>,
+}
+
+/// Everything a tuning run depends on.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TuningConfig {
+    /// Name of the run (output folder, reports).
+    pub name: String,
+    /// The task.
+    pub task: TrackingTask,
+    /// Label of the tuned controller (its files are named after it).
+    pub label: String,
+    /// The base controller: its law, and every parameter not searched.
+    pub controller: ControllerParams,
+    /// The searched parameters (the decision variables, in order).
+    pub parameters: Vec<TunedParameter>,
+    /// Scoring.
+    pub scoring: Scoring,
+    /// NSGA-II settings (population, generations, seed, operators).
+    pub search: Nsga2Options,
+}
+
+/// What one draw of one candidate did.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DrawOutcome {
+    /// The draw.
+    pub draw: u64,
+    /// Completed, or where it diverged.
+    pub status: RunStatus,
+    /// Simulated time reached (s).
+    pub time: f64,
+    /// Per joint: RMS error of the last complete cycle (of the run without cycles).
+    pub last_cycle_rms_error: Vec<f64>,
+    /// Per joint: total variation per second of the robust input.
+    pub robust_tv_rate: Vec<f64>,
+    /// Per joint: largest |u|.
+    pub effort_max: Vec<f64>,
+}
+
+impl DrawOutcome {
+    fn of(draw: u64, status: RunStatus, time: f64, joints: &[JointMetrics]) -> Self {
+        Self {
+            draw,
+            status,
+            time,
+            last_cycle_rms_error: joints
+                .iter()
+                .map(|j| j.cycle_rms_error.last().copied().unwrap_or(j.rms_error))
+                .collect(),
+            robust_tv_rate: joints.iter().map(|j| j.robust_tv_rate).collect(),
+            effort_max: joints.iter().map(|j| j.effort_max).collect(),
+        }
+    }
+}
+
+/// A candidate's score over its draws.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Assessment {
+    /// [tracking error, chattering] (see [`OBJECTIVES`]); the largest finite f64 where a
+    /// diverged run left no finite value (the candidate is then infeasible).
+    pub objectives: [f64; 2],
+    /// Total constraint violation (0 = feasible).
+    pub violation: f64,
+    /// Draws that diverged.
+    pub diverged_draws: u64,
+    /// Largest |u|/limit over joints and draws (`None` without limits).
+    pub torque_utilisation: Option<f64>,
+}
+
+impl Assessment {
+    /// Whether every draw completed within the torque limits.
+    #[must_use]
+    pub fn feasible(&self) -> bool {
+        self.violation == 0.0
+    }
+}
+
+/// A validated [`TuningConfig`] with its nominal model.
+#[derive(Clone, Debug)]
+pub struct TuningProblem {
+    config: TuningConfig,
+    nominal: Model,
+    variables: Vec<Variable>,
+}
+
+impl TuningProblem {
+    /// Checks the config: the robot builds, the base controller builds on it, the
+    /// reference, scales and limits have one entry per joint, every searched parameter is
+    /// one of the law's with a valid joint and bounds, and the search settings are valid.
+    pub fn new(config: TuningConfig) -> Result<Self, DesignError> {
+        let nominal = Model::from_description(&config.task.robot)?;
+        let n = nominal.nq();
+        let task = &config.task;
+        if task.reference.as_reference().dof() != n {
+            return Err(DesignError::DimensionMismatch {
+                what: "task.reference (joints)".into(),
+                expected: n,
+                got: task.reference.as_reference().dof(),
+            });
+        }
+        if !(0.0..1.0).contains(&task.uncertainty) {
+            return Err(DesignError::invalid(
+                "task.uncertainty",
+                task.uncertainty,
+                "in [0, 1)",
+            ));
+        }
+        if task.draws == 0 || task.draws > u64::from(u32::MAX) {
+            return Err(DesignError::invalid(
+                "task.draws",
+                task.draws as f64,
+                "in 1..=2^32 - 1",
+            ));
+        }
+        crate::error::check_positive("task.options.duration", task.options.duration)?;
+        crate::error::check_positive("task.options.step", task.options.step)?;
+        if let TuningDisturbance::Eq79 { hold } = task.disturbance {
+            crate::error::check_positive("task.disturbance.hold", hold)?;
+        }
+        let wants = match task.disturbance {
+            TuningDisturbance::None => None,
+            TuningDisturbance::Eq78 => Some(3),
+            TuningDisturbance::Eq79 { .. } => Some(7),
+        };
+        if let Some(w) = wants
+            && w != n
+        {
+            return Err(DesignError::DimensionMismatch {
+                what: "task.disturbance (eq. 78 is for 3 joints, eq. 79 for 7)".into(),
+                expected: n,
+                got: w,
+            });
+        }
+        let scoring = &config.scoring;
+        per_joint_positive("scoring.error_scale", &scoring.error_scale, n)?;
+        if let Some(l) = &scoring.torque_limit {
+            per_joint_positive("scoring.torque_limit", l, n)?;
+        }
+        config.controller.validate(n)?;
+        if config.parameters.is_empty() {
+            return Err(DesignError::Empty {
+                what: "parameters (the searched controller parameters)",
+            });
+        }
+        for (i, p) in config.parameters.iter().enumerate() {
+            let field = |what: &str| format!("parameters[{i}] ({}).{what}", p.parameter);
+            let per_joint = config.controller.is_per_joint(&p.parameter)?;
+            if let Some(j) = p.joint {
+                if !per_joint || j >= n {
+                    return Err(DesignError::invalid(
+                        field("joint"),
+                        j as f64,
+                        if per_joint {
+                            format!("a joint index below {n}")
+                        } else {
+                            "absent: the parameter is one number for the law".into()
+                        },
+                    ));
+                }
+            }
+            for (what, v) in [("lower", p.lower), ("upper", p.upper)] {
+                let ok = v.is_finite() && (p.scale == Scale::Linear || v > 0.0);
+                if !ok {
+                    return Err(DesignError::invalid(
+                        field(what),
+                        v,
+                        match p.scale {
+                            Scale::Linear => "finite",
+                            Scale::Log => "finite and > 0 (scale = \"log\")",
+                        },
+                    ));
+                }
+            }
+            if !(p.upper > p.lower) {
+                return Err(DesignError::invalid(
+                    field("upper"),
+                    p.upper,
+                    format!("> lower = {:?}", p.lower),
+                ));
+            }
+        }
+        let variables: Vec<Variable> = config.parameters.iter().map(|p| p.variable()).collect();
+        // The corners of the box must be controllers the law accepts (e.g. a slope range
+        // reaching 0 is caught here, not in generation 7).
+        for corner in [false, true] {
+            let genes: Vec<f64> = variables
+                .iter()
+                .map(|v| if corner { v.upper } else { v.lower })
+                .collect();
+            let params = apply(&config, &genes)?;
+            params.validate(n).map_err(|e| {
+                DesignError::invalid(
+                    format!(
+                        "parameters ({} bounds)",
+                        if corner { "upper" } else { "lower" }
+                    ),
+                    f64::NAN,
+                    format!("a controller the law accepts: {e}"),
+                )
+            })?;
+        }
+        Nsga2::new(variables.clone(), SENSES.to_vec(), config.search.clone())?;
+        Ok(Self {
+            config,
+            nominal,
+            variables,
+        })
+    }
+
+    /// The config.
+    #[must_use]
+    pub fn config(&self) -> &TuningConfig {
+        &self.config
+    }
+
+    /// The controller's (nominal) model.
+    #[must_use]
+    pub fn nominal(&self) -> &Model {
+        &self.nominal
+    }
+
+    /// The decision variables (one per searched parameter; log-scaled ones in log₁₀).
+    #[must_use]
+    pub fn variables(&self) -> &[Variable] {
+        &self.variables
+    }
+
+    /// The controller of a decoded decision vector: the base with the searched parameters
+    /// set (validated).
+    pub fn params_of(&self, variables: &[f64]) -> Result<ControllerParams, DesignError> {
+        let p = apply(&self.config, variables)?;
+        p.validate(self.nominal.nq())?;
+        Ok(p)
+    }
+
+    /// The plant of draw `draw` and its eq. 79 disturbance seed (see the module docs).
+    pub fn plant_of(&self, draw: u64) -> Result<(Model, u64), DesignError> {
+        let task = &self.config.task;
+        let mut rng = ChaCha8Rng::seed_from_u64(task.seed);
+        rng.set_stream(draw);
+        let factors = ParameterFactors::drawn(self.nominal.nq(), task.uncertainty, &mut rng);
+        let disturbance_seed = rng.random::<u64>();
+        Ok((perturbed_model(&task.robot, &factors)?, disturbance_seed))
+    }
+
+    /// Runs `params` on draw `draw`'s plant from the reference's state at t = 0.
+    pub fn run_draw(
+        &self,
+        params: &ControllerParams,
+        draw: u64,
+    ) -> Result<DrawOutcome, DesignError> {
+        let (truth, disturbance_seed) = self.plant_of(draw)?;
+        let n = truth.nq();
+        let task = &self.config.task;
+        let reference = task.reference.as_reference();
+        let (mut q0, mut qd0, mut qdd0) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        reference.sample(0.0, &mut q0, &mut qd0, &mut qdd0);
+        let mut plant = Plant::new(&truth, &q0, &qd0)?;
+        let mut controller = params.build(&self.nominal)?;
+        let mut disturbance: Box<dyn Disturbance> = match task.disturbance {
+            TuningDisturbance::None => Box::new(NoDisturbance),
+            TuningDisturbance::Eq78 => Box::new(SingleLinkDisturbance),
+            TuningDisturbance::Eq79 { hold } => {
+                Box::new(CaseStudyDisturbance::new(disturbance_seed, hold))
+            }
+        };
+        let mut options = task.options.clone();
+        options.log_every = 0;
+        options.keep_robust_series = false;
+        let report = run_closed_loop(
+            &mut plant,
+            controller.as_mut(),
+            reference,
+            disturbance.as_mut(),
+            &options,
+        )?;
+        Ok(DrawOutcome::of(
+            draw,
+            report.status,
+            report.time,
+            &report.joints,
+        ))
+    }
+
+    /// The score of a candidate's draws (in draw order).
+    #[must_use]
+    pub fn assess(&self, draws: &[DrawOutcome]) -> Assessment {
+        let scoring = &self.config.scoring;
+        let duration = self.config.task.options.duration;
+        let mut errors = Vec::with_capacity(draws.len());
+        let mut chattering = Vec::with_capacity(draws.len());
+        let (mut violation, mut diverged) = (0.0, 0);
+        let mut utilisation: Option<f64> = None;
+        for d in draws {
+            let e = d
+                .last_cycle_rms_error
+                .iter()
+                .zip(&scoring.error_scale)
+                .map(|(e, s)| e / s)
+                .fold(0.0, f64::max);
+            errors.push(e);
+            chattering.push(d.robust_tv_rate.iter().sum::<f64>());
+            if let RunStatus::Diverged(_) = d.status {
+                diverged += 1;
+                violation += 1.0 + (1.0 - d.time / duration).clamp(0.0, 1.0);
+            }
+            if let Some(limits) = &scoring.torque_limit {
+                for (u, l) in d.effort_max.iter().zip(limits) {
+                    let r = u / l;
+                    utilisation = Some(utilisation.map_or(r, |x: f64| x.max(r)));
+                    if r > 1.0 {
+                        violation += r - 1.0;
+                    }
+                }
+            }
+        }
+        let combine = |v: &[f64]| {
+            let x = match scoring.aggregate {
+                Aggregate::Worst => v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+                Aggregate::Mean => v.iter().sum::<f64>() / v.len().max(1) as f64,
+            };
+            if x.is_finite() { x } else { f64::MAX }
+        };
+        // A NaN utilisation (a run that diverged to NaN torques) is a violation, not a
+        // number to report.
+        if utilisation.is_some_and(|u| !u.is_finite()) {
+            utilisation = None;
+            if diverged == 0 {
+                violation += 1.0;
+            }
+        }
+        Assessment {
+            objectives: [combine(&errors), combine(&chattering)],
+            violation: if violation.is_finite() {
+                violation
+            } else {
+                f64::MAX
+            },
+            diverged_draws: diverged,
+            torque_utilisation: utilisation,
+        }
+    }
+
+    /// Runs every draw of `params` (in parallel) and scores them: one evaluation.
+    pub fn evaluate(
+        &self,
+        params: &ControllerParams,
+    ) -> Result<(Vec<DrawOutcome>, Assessment), DesignError> {
+        use rayon::prelude::*;
+        let draws: Vec<DrawOutcome> = (0..self.config.task.draws)
+            .into_par_iter()
+            .map(|d| self.run_draw(params, d))
+            .collect::<Result<_, _>>()?;
+        let a = self.assess(&draws);
+        Ok((draws, a))
+    }
+}
+
+fn per_joint_positive(field: &str, v: &[f64], n: usize) -> Result<(), DesignError> {
+    if v.len() != n {
+        return Err(DesignError::DimensionMismatch {
+            what: format!("{field} (one per joint)"),
+            expected: n,
+            got: v.len(),
+        });
+    }
+    for (i, &x) in v.iter().enumerate() {
+        crate::error::check_positive(&format!("{field}[{i}]"), x)?;
+    }
+    Ok(())
+}
+
+/// The base controller with the searched parameters set from genes.
+fn apply(config: &TuningConfig, genes: &[f64]) -> Result<ControllerParams, DesignError> {
+    if genes.len() != config.parameters.len() {
+        return Err(DesignError::DimensionMismatch {
+            what: "decision vector (one value per searched parameter)".into(),
+            expected: config.parameters.len(),
+            got: genes.len(),
+        });
+    }
+    let mut p = config.controller.clone();
+    let n = config.task.reference.as_reference().dof();
+    for (t, &g) in config.parameters.iter().zip(genes) {
+        let v = t.value(g);
+        if !t.relative {
+            p.set_parameter(&t.parameter, t.joint, v)?;
+        } else if !p.is_per_joint(&t.parameter)? {
+            let base = config.controller.parameter(&t.parameter, None)?;
+            p.set_parameter(&t.parameter, None, base * v)?;
+        } else {
+            let joints: Vec<usize> = t.joint.map_or_else(|| (0..n).collect(), |j| vec![j]);
+            for j in joints {
+                let base = config.controller.parameter(&t.parameter, Some(j))?;
+                p.set_parameter(&t.parameter, Some(j), base * v)?;
+            }
+        }
+    }
+    Ok(p)
+}
+
+/// One generation's evaluations as a sweep: task t runs candidate t / D on draw t mod D
+/// (D = `task.draws`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TuningSweepConfig {
+    /// The tuning run.
+    pub tuning: TuningConfig,
+    /// The candidates to evaluate.
+    pub candidates: Vec<Candidate>,
+}
+
+/// One task's result: a candidate's draw.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TuningTaskOutput {
+    /// The candidate.
+    pub candidate: CandidateId,
+    /// Its draw.
+    pub outcome: DrawOutcome,
+}
+
+/// [`TuningSweepConfig`] ready to run shard by shard.
+#[derive(Clone, Debug)]
+pub struct TuningSweep {
+    config: TuningSweepConfig,
+    problem: TuningProblem,
+    params: Vec<ControllerParams>,
+}
+
+impl TuningSweep {
+    /// Validates the tuning config and builds every candidate's controller parameters.
+    pub fn new(config: TuningSweepConfig) -> Result<Self, DesignError> {
+        let problem = TuningProblem::new(config.tuning.clone())?;
+        let params = config
+            .candidates
+            .iter()
+            .map(|c| problem.params_of(&c.variables))
+            .collect::<Result<_, _>>()?;
+        Ok(Self {
+            config,
+            problem,
+            params,
+        })
+    }
+
+    /// The problem.
+    #[must_use]
+    pub fn problem(&self) -> &TuningProblem {
+        &self.problem
+    }
+
+    /// Groups task outputs (in task order) by candidate and scores each: the objectives and
+    /// violations to tell NSGA-II, in candidate order.
+    pub fn assess(
+        &self,
+        outputs: &[TuningTaskOutput],
+    ) -> Result<Vec<(Vec<DrawOutcome>, Assessment)>, DesignError> {
+        let d = self.config.tuning.task.draws as usize;
+        if outputs.len() != self.config.candidates.len() * d {
+            return Err(DesignError::DimensionMismatch {
+                what: "tuning task outputs (candidates × draws)".into(),
+                expected: self.config.candidates.len() * d,
+                got: outputs.len(),
+            });
+        }
+        Ok(outputs
+            .chunks(d)
+            .map(|c| {
+                let draws: Vec<DrawOutcome> = c.iter().map(|o| o.outcome.clone()).collect();
+                let a = self.problem.assess(&draws);
+                (draws, a)
+            })
+            .collect())
+    }
+}
+
+impl Sweep for TuningSweep {
+    const KIND: &'static str = "tuning";
+    type Config = TuningSweepConfig;
+    type Output = TuningTaskOutput;
+    type Error = DesignError;
+
+    fn config(&self) -> &TuningSweepConfig {
+        &self.config
+    }
+
+    fn seed(&self) -> u64 {
+        self.config.tuning.search.seed
+    }
+
+    fn task_count(&self) -> u64 {
+        self.config.candidates.len() as u64 * self.config.tuning.task.draws
+    }
+
+    fn run_task(&self, task: u64) -> Result<TuningTaskOutput, DesignError> {
+        let d = self.config.tuning.task.draws;
+        let c = usize::try_from(task / d).unwrap_or(usize::MAX);
+        let candidate = self
+            .config
+            .candidates
+            .get(c)
+            .ok_or(DesignError::DimensionMismatch {
+                what: "task id (candidates × draws)".into(),
+                expected: self.config.candidates.len() * d as usize,
+                got: usize::try_from(task).unwrap_or(usize::MAX),
+            })?;
+        Ok(TuningTaskOutput {
+            candidate: candidate.id,
+            outcome: self.problem.run_draw(&self.params[c], task % d)?,
+        })
+    }
+}
+
+/// A candidate of the tuning run with its controller and score.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TunedController {
+    /// Where in the search it came from.
+    pub id: CandidateId,
+    /// The searched parameters' values (decoded: log-scaled ones as values, not logs).
+    pub values: Vec<f64>,
+    /// The whole controller.
+    pub params: ControllerParams,
+    /// Its score.
+    pub assessment: Assessment,
+}
+
+/// The result of [`tune`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TuningReport {
+    /// The config hash the run is tied to.
+    pub config_hash: String,
+    /// Generations run after the initial population.
+    pub generations: usize,
+    /// Candidate evaluations (each over every draw).
+    pub evaluations: usize,
+    /// The base controller (e.g. the printed gains) scored on the same draws.
+    pub baseline: Assessment,
+    /// The feasible non-dominated controllers, by increasing tracking error.
+    pub front: Vec<TunedController>,
+    /// The final population (feasible or not), in survival order.
+    pub population: Vec<TunedController>,
+}
+
+/// The saved state of a tuning run between generations.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct Checkpoint {
+    format: String,
+    config_hash: String,
+    nsga2: Nsga2,
+    /// Every candidate told so far, with its score, by id.
+    scored: Vec<(CandidateId, Vec<f64>, Assessment)>,
+}
+
+const CHECKPOINT_FORMAT: &str = "modex-tuning-checkpoint/1";
+
+/// Runs the tuning search: the base controller first, then `search.generations + 1`
+/// generations, each a [`TuningSweep`] run in-process. With `checkpoint`, the state is
+/// written there (atomically) after every generation, and a run finding a checkpoint of the
+/// same config continues from it — bit-identically to an uninterrupted run; a checkpoint of
+/// another config is an error (nothing is overwritten). `progress` sees each finished
+/// generation.
+pub fn tune(
+    problem: &TuningProblem,
+    checkpoint: Option<&Path>,
+    mut progress: impl FnMut(u32, &[(CandidateId, Vec<f64>, Assessment)]),
+) -> Result<TuningReport, DesignError> {
+    let config = problem.config();
+    let hash = modex_sweep::config_hash(config)?.to_string();
+    let (mut nsga, mut scored) = match checkpoint.filter(|p| p.exists()) {
+        Some(path) => {
+            let c = read_checkpoint(path)?;
+            if c.config_hash != hash {
+                return Err(DesignError::Checkpoint {
+                    path: path.to_path_buf(),
+                    problem: format!(
+                        "it belongs to another tuning config (hash {}, this one {hash}); \
+                         remove it or choose another output folder",
+                        c.config_hash
+                    ),
+                });
+            }
+            (c.nsga2, c.scored)
+        }
+        None => (
+            Nsga2::new(
+                problem.variables().to_vec(),
+                SENSES.to_vec(),
+                config.search.clone(),
+            )?,
+            Vec::new(),
+        ),
+    };
+    let (_, baseline) = problem.evaluate(&config.controller)?;
+    while nsga.generation() as usize <= config.search.generations {
+        let generation = nsga.generation();
+        let candidates = nsga.ask().to_vec();
+        let sweep = TuningSweep::new(TuningSweepConfig {
+            tuning: config.clone(),
+            candidates: candidates.clone(),
+        })?;
+        let outputs = modex_sweep::run_all(&sweep)?;
+        let assessed = sweep.assess(&outputs)?;
+        let (objectives, violations): (Vec<Vec<f64>>, Vec<f64>) = assessed
+            .iter()
+            .map(|(_, a)| (a.objectives.to_vec(), a.violation))
+            .unzip();
+        nsga.tell_constrained(objectives, violations)?;
+        let start = scored.len();
+        scored.extend(
+            candidates
+                .iter()
+                .zip(&assessed)
+                .map(|(c, (_, a))| (c.id, c.variables.clone(), a.clone())),
+        );
+        if let Some(path) = checkpoint {
+            modex_sweep::write_json_atomic(
+                path,
+                &Checkpoint {
+                    format: CHECKPOINT_FORMAT.into(),
+                    config_hash: hash.clone(),
+                    nsga2: nsga.clone(),
+                    scored: scored.clone(),
+                },
+            )?;
+        }
+        progress(generation, &scored[start..]);
+    }
+    let report = nsga.report();
+    let tuned = |ind: &crate::nsga2::Individual| -> Result<TunedController, DesignError> {
+        let assessment = scored
+            .iter()
+            .find(|(id, _, _)| *id == ind.candidate.id)
+            .map(|(_, _, a)| a.clone())
+            .ok_or(DesignError::Empty {
+                what: "the score of a surviving candidate (checkpoint incomplete)",
+            })?;
+        Ok(TunedController {
+            id: ind.candidate.id,
+            values: config
+                .parameters
+                .iter()
+                .zip(&ind.candidate.variables)
+                .map(|(p, &g)| p.value(g))
+                .collect(),
+            params: problem.params_of(&ind.candidate.variables)?,
+            assessment,
+        })
+    };
+    let population = report
+        .population
+        .iter()
+        .map(tuned)
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut front: Vec<TunedController> = report
+        .pareto_front()
+        .into_iter()
+        .map(tuned)
+        .collect::<Result<_, _>>()?;
+    front.sort_by(|a, b| {
+        a.assessment.objectives[0]
+            .total_cmp(&b.assessment.objectives[0])
+            .then(a.id.cmp(&b.id))
+    });
+    Ok(TuningReport {
+        config_hash: hash,
+        generations: report.generations,
+        evaluations: report.evaluations,
+        baseline,
+        front,
+        population,
+    })
+}
+
+fn read_checkpoint(path: &Path) -> Result<Checkpoint, DesignError> {
+    let err = |problem: String| DesignError::Checkpoint {
+        path: path.to_path_buf(),
+        problem,
+    };
+    let text = std::fs::read_to_string(path).map_err(|e| err(e.to_string()))?;
+    let c: Checkpoint = serde_json::from_str(&text).map_err(|e| err(e.to_string()))?;
+    if c.format != CHECKPOINT_FORMAT {
+        return Err(err(format!(
+            "format {:?}, this version reads {CHECKPOINT_FORMAT:?}",
+            c.format
+        )));
+    }
+    Ok(c)
+}
+
+/// The front's knee: the member closest to the utopia point (each objective's best over the
+/// front) after normalising both objectives to [0, 1] over the front; `None` for an empty
+/// front.
+#[must_use]
+pub fn knee(front: &[TunedController]) -> Option<&TunedController> {
+    let range = |k: usize| {
+        let v = front.iter().map(|t| t.assessment.objectives[k]);
+        let lo = v.clone().fold(f64::INFINITY, f64::min);
+        let hi = v.fold(f64::NEG_INFINITY, f64::max);
+        (lo, (hi - lo).max(f64::MIN_POSITIVE))
+    };
+    let (r0, r1) = (range(0), range(1));
+    front.iter().min_by(|a, b| {
+        let d = |t: &TunedController| {
+            let x = (t.assessment.objectives[0] - r0.0) / r0.1;
+            let y = (t.assessment.objectives[1] - r1.0) / r1.1;
+            x * x + y * y
+        };
+        d(a).total_cmp(&d(b)).then(a.id.cmp(&b.id))
+    })
+}

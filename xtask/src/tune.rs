@@ -1,0 +1,251 @@
+//! `cargo xtask tune CONFIG.toml`: controller tuning of `modex-design-opt` with its outputs —
+//! `report.json` (the front, the final population, the base controller's score, seeds,
+//! config hash), `front.csv`, the error–chattering figure `front.svg` with the base
+//! controller marked, the knee and the extreme controllers of the front as scenario-file
+//! `[[controller]]` tables (`<label>-knee.toml`, …), and `checkpoint.json`, from which an
+//! interrupted run continues.
+
+use crate::figures::{Series, front_plot};
+use crate::output::{CommandError, write_atomic, write_json};
+use modex_design_opt::tuning::{self, OBJECTIVES, TunedController, TuningConfig};
+use modex_design_opt::{TuningProblem, load_tuning_file};
+use serde_json::json;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// The `--quick` budget: population, generations, draws, and the simulated time (s) at most.
+pub const QUICK: (usize, usize, u64, f64) = (8, 2, 2, 2.5);
+
+/// Options of `cargo xtask tune`.
+#[derive(clap::Args, Clone, Debug)]
+pub struct TuneArgs {
+    /// The tuning config (see fixtures/tuning/ and modex_design_opt::tuning::file).
+    pub config: PathBuf,
+    /// Output folder (default: target/tune/<name>, target/tune-quick/<name> with --quick).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// A small budget for CI: population 8, 2 generations, 2 draws, at most one 2.5 s cycle.
+    #[arg(long)]
+    pub quick: bool,
+    /// Start over: ignore (and replace) a checkpoint of this config in the output folder.
+    #[arg(long)]
+    pub fresh: bool,
+}
+
+/// The config with the `--quick` budget applied.
+#[must_use]
+pub fn quick(mut config: TuningConfig) -> TuningConfig {
+    let (population, generations, draws, seconds) = QUICK;
+    config.search.population = population;
+    config.search.generations = generations;
+    config.task.draws = config.task.draws.min(draws);
+    if config.task.options.duration > seconds {
+        config.task.options.duration = seconds;
+        // The error is the last complete cycle's: keep at least one.
+        if let Some(c) = config.task.options.cycle
+            && c > seconds
+        {
+            config.task.options.cycle = None;
+        }
+    }
+    config
+}
+
+/// Runs the command; returns the output folder.
+pub fn run(args: &TuneArgs) -> Result<PathBuf, CommandError> {
+    let config = load_tuning_file(&args.config).map_err(|e| CommandError::Input(e.to_string()))?;
+    let config = if args.quick { quick(config) } else { config };
+    let problem = TuningProblem::new(config)
+        .map_err(|e| CommandError::Input(format!("{}: {e}", args.config.display())))?;
+    let config = problem.config();
+    let out = args.out.clone().unwrap_or_else(|| {
+        crate::output::workspace_root()
+            .join(if args.quick {
+                "target/tune-quick"
+            } else {
+                "target/tune"
+            })
+            .join(&config.name)
+    });
+    std::fs::create_dir_all(&out)
+        .map_err(|e| CommandError::Failed(format!("{}: {e}", out.display())))?;
+    let checkpoint = out.join("checkpoint.json");
+    if args.fresh && checkpoint.exists() {
+        std::fs::remove_file(&checkpoint)
+            .map_err(|e| CommandError::Failed(format!("{}: {e}", checkpoint.display())))?;
+    }
+    let generations = config.search.generations + 1;
+    eprintln!(
+        "tuning {} ({}): {} candidates × {} generations × {} draws",
+        config.name, config.label, config.search.population, generations, config.task.draws
+    );
+    let start = std::time::Instant::now();
+    let report = tuning::tune(&problem, Some(&checkpoint), |g, scored| {
+        let feasible = scored.iter().filter(|(_, _, a)| a.feasible()).count();
+        eprintln!(
+            "  generation {g}/{}: {feasible}/{} feasible ({:.1} s)",
+            generations - 1,
+            scored.len(),
+            start.elapsed().as_secs_f64()
+        );
+    })
+    .map_err(|e| match e {
+        modex_design_opt::DesignError::Checkpoint { .. } => {
+            CommandError::Input(format!("{e} (or pass --fresh to start over)"))
+        }
+        e => CommandError::Failed(e.to_string()),
+    })?;
+    let seconds = start.elapsed().as_secs_f64();
+    write_outputs(&problem, &report, &out, seconds)?;
+    Ok(out)
+}
+
+fn write_outputs(
+    problem: &TuningProblem,
+    report: &tuning::TuningReport,
+    out: &Path,
+    seconds: f64,
+) -> Result<(), CommandError> {
+    let config = problem.config();
+    let names: Vec<String> = config.parameters.iter().map(|p| p.name()).collect();
+    // The front as a table: one row per controller, its searched values and its score.
+    let mut csv = format!(
+        "generation,index,{},{},violation,diverged_draws,torque_utilisation\n",
+        names.join(","),
+        OBJECTIVES.join(",")
+    );
+    let row = |csv: &mut String, t: &TunedController| {
+        let a = &t.assessment;
+        let values: Vec<String> = t.values.iter().map(|v| format!("{v:e}")).collect();
+        let _ = writeln!(
+            csv,
+            "{},{},{},{:e},{:e},{},{},{}",
+            t.id.generation,
+            t.id.index,
+            values.join(","),
+            a.objectives[0],
+            a.objectives[1],
+            a.violation,
+            a.diverged_draws,
+            a.torque_utilisation
+                .map_or(String::new(), |u| format!("{u:.4}"))
+        );
+    };
+    for t in &report.front {
+        row(&mut csv, t);
+    }
+    write_atomic(&out.join("front.csv"), csv.as_bytes())?;
+    let mut chosen = Vec::new();
+    let picks = [
+        ("knee", tuning::knee(&report.front)),
+        ("least-error", report.front.first()),
+        ("least-chattering", report.front.last()),
+    ];
+    for (what, pick) in picks {
+        if let Some(t) = pick {
+            let file = format!("{}-{what}.toml", config.label);
+            let label = format!("{} (tuned, {what})", config.label);
+            let text = format!(
+                "# {} tuned by `cargo xtask tune` ({}, config hash {}): the {what} of the front,\n\
+                 # candidate {}/{}; tracking error {:e}, chattering {:e}.\n\
+                 # Paste into a scenario file: it is a [[controller]] table.\n{}",
+                config.label,
+                config.name,
+                report.config_hash,
+                t.id.generation,
+                t.id.index,
+                t.assessment.objectives[0],
+                t.assessment.objectives[1],
+                modex_sim::controller_table(&label, &t.params)
+            );
+            write_atomic(&out.join(&file), text.as_bytes())?;
+            chosen.push(json!({ "pick": what, "file": file, "id": t.id }));
+        }
+    }
+    let points = |front: &[TunedController]| -> Vec<(f64, f64)> {
+        front
+            .iter()
+            .map(|t| (t.assessment.objectives[0], t.assessment.objectives[1]))
+            .collect()
+    };
+    let base = &report.baseline;
+    let mut marks = Vec::new();
+    if base.feasible() {
+        marks.push((
+            "base controller".to_string(),
+            (base.objectives[0], base.objectives[1]),
+        ));
+    }
+    let figure_note = if report.front.is_empty() {
+        Some("no feasible controller: every candidate diverged or exceeded a torque limit")
+    } else {
+        None
+    };
+    front_plot(
+        &out.join("front.svg"),
+        &format!("{}: tracking error vs chattering", config.label),
+        "tracking error (worst joint, last cycle, scaled)",
+        "chattering (total variation of the robust input, 1/s)",
+        &[Series {
+            label: format!("front ({} controllers)", report.front.len()),
+            points: points(&report.front),
+        }],
+        &marks,
+    )?;
+    let summary = json!({
+        "name": config.name,
+        "label": config.label,
+        "config_hash": report.config_hash,
+        "git_revision": crate::output::git_revision(),
+        "search_seed": config.search.seed,
+        "draw_seed": config.task.seed,
+        "draws": config.task.draws,
+        "generations": report.generations,
+        "evaluations": report.evaluations,
+        "wall_time_s": seconds,
+        "threads": rayon::current_num_threads(),
+        "baseline": report.baseline,
+        "chosen": chosen,
+        "figure_note": figure_note,
+        "front": report.front,
+        "population": report.population,
+        "config": config,
+    });
+    write_json(&out.join("report.json"), &summary)?;
+    println!(
+        "{}: {} controllers on the front ({} evaluations, {:.1} s); base controller: error {}, chattering {}{}",
+        config.label,
+        report.front.len(),
+        report.evaluations,
+        seconds,
+        fmt_objective(base.objectives[0], base.feasible()),
+        fmt_objective(base.objectives[1], base.feasible()),
+        if base.feasible() {
+            String::new()
+        } else {
+            format!(" (infeasible: {} diverged draws)", base.diverged_draws)
+        }
+    );
+    if let Some(k) = tuning::knee(&report.front) {
+        println!(
+            "  knee: error {:.4e}, chattering {:.4e} ({})",
+            k.assessment.objectives[0],
+            k.assessment.objectives[1],
+            names
+                .iter()
+                .zip(&k.values)
+                .map(|(n, v)| format!("{n} = {v:.4e}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+    Ok(())
+}
+
+fn fmt_objective(v: f64, feasible: bool) -> String {
+    if feasible {
+        format!("{v:.4e}")
+    } else {
+        "-".into()
+    }
+}
