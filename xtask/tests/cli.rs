@@ -395,3 +395,60 @@ fn run_refuses_a_bad_scenario_with_its_location_and_writes_nothing() {
     assert!(err.contains("controller[0].switching_gain[0]"), "{err}");
     assert!(!out.exists(), "nothing is written for a bad scenario");
 }
+
+/// `tune --quick` writes the front, its figure and tuned tables; running it again continues
+/// from the checkpoint to the same report; a bad file is a located input error (exit 2).
+#[test]
+fn tune_quick_writes_a_front_and_resumes_from_its_checkpoint() {
+    let out = common::fresh_dir("tune-e8-smc");
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let config = root.join("fixtures/tuning/e8-smc.toml");
+    let tune = || {
+        let o = xtask()
+            .arg("tune")
+            .arg(&config)
+            .args(["--quick", "--out"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_slice::<serde_json::Value>(&read(&out, "report.json")).unwrap()
+    };
+    let first = tune();
+    let front = first["front"].as_array().unwrap();
+    assert!(!front.is_empty(), "a feasible front");
+    let csv = String::from_utf8(read(&out, "front.csv")).unwrap();
+    assert_eq!(csv.lines().count(), front.len() + 1);
+    assert!(
+        String::from_utf8(read(&out, "front.svg"))
+            .unwrap()
+            .contains("<svg")
+    );
+    let knee = String::from_utf8(read(&out, "smc-boundary-layer-knee.toml")).unwrap();
+    assert!(knee.contains("[[controller]]") && knee.contains("law = \"smc\""));
+    let again = tune();
+    for key in ["config_hash", "front", "population", "baseline"] {
+        assert_eq!(first[key], again[key], "{key}");
+    }
+
+    let bad = tmp("bad-tuning.toml");
+    std::fs::write(
+        &bad,
+        std::fs::read_to_string(&config)
+            .unwrap()
+            .replace("name = \"boundary_layer\"", "name = \"boundary_width\""),
+    )
+    .unwrap();
+    let o = xtask()
+        .arg("tune")
+        .arg(&bad)
+        .arg("--quick")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("bad-tuning.toml:") && err.contains("boundary_width"),
+        "{err}"
+    );
+}

@@ -489,7 +489,7 @@ fn a_written_controller_table_reads_back_exactly() {
         LqrParams, SmcParams,
     };
     let odd = 0.1 + 0.2; // not a short decimal: the write must keep every bit
-    let mut laws = vec![
+    let mut laws = [
         ControllerParams::Smc(SmcParams::e9()),
         ControllerParams::Smc(SmcParams::e9().with_boundary_layer(vec![odd; 7])),
         ControllerParams::BelbicSmcLawA(BelbicSmcLawAParams::e9()),

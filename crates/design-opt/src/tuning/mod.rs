@@ -332,18 +332,18 @@ impl TuningProblem {
         for (i, p) in config.parameters.iter().enumerate() {
             let field = |what: &str| format!("parameters[{i}] ({}).{what}", p.parameter);
             let per_joint = config.controller.is_per_joint(&p.parameter)?;
-            if let Some(j) = p.joint {
-                if !per_joint || j >= n {
-                    return Err(DesignError::invalid(
-                        field("joint"),
-                        j as f64,
-                        if per_joint {
-                            format!("a joint index below {n}")
-                        } else {
-                            "absent: the parameter is one number for the law".into()
-                        },
-                    ));
-                }
+            if let Some(j) = p.joint
+                && (!per_joint || j >= n)
+            {
+                return Err(DesignError::invalid(
+                    field("joint"),
+                    j as f64,
+                    if per_joint {
+                        format!("a joint index below {n}")
+                    } else {
+                        "absent: the parameter is one number for the law".into()
+                    },
+                ));
             }
             for (what, v) in [("lower", p.lower), ("upper", p.upper)] {
                 let ok = v.is_finite() && (p.scale == Scale::Linear || v > 0.0);
