@@ -447,6 +447,11 @@ pub struct BelbicSmcLawA {
 }
 
 impl BelbicSmcLawA {
+    /// The nominal model, for the registry's gravity setter.
+    pub(crate) fn nominal_mut(&mut self) -> &mut NominalModel {
+        &mut self.core.nominal
+    }
+
     /// Law A on the nominal model with validated parameters, in the initial state.
     pub fn new(nominal: &Model, params: BelbicSmcLawAParams) -> Result<Self, ControlError> {
         params.validate(nominal.nq())?;
@@ -527,6 +532,11 @@ pub struct BelbicSmcLawB {
 }
 
 impl BelbicSmcLawB {
+    /// The nominal model, for the registry's gravity setter.
+    pub(crate) fn nominal_mut(&mut self) -> &mut NominalModel {
+        &mut self.core.nominal
+    }
+
     /// Law B on the nominal model with validated parameters, in the initial state.
     pub fn new(nominal: &Model, params: BelbicSmcLawBParams) -> Result<Self, ControlError> {
         params.validate(nominal.nq())?;

@@ -56,6 +56,11 @@ pub struct ComputedTorque {
 }
 
 impl ComputedTorque {
+    /// The nominal model, for the registry's gravity setter.
+    pub(crate) fn nominal_mut(&mut self) -> &mut NominalModel {
+        &mut self.nominal
+    }
+
     /// Computed torque on the nominal model with validated parameters.
     pub fn new(nominal: &Model, params: ComputedTorqueParams) -> Result<Self, ControlError> {
         params.validate(nominal.nq())?;

@@ -3,6 +3,7 @@
 pub mod belbic;
 pub mod belbic_smc;
 pub mod computed_torque;
+pub mod decentralised;
 pub mod error;
 pub mod law;
 pub mod lqr;
@@ -19,6 +20,7 @@ pub use belbic_smc::{
     BelbicSmcState, CueErrorWeight,
 };
 pub use computed_torque::{ComputedTorque, ComputedTorqueParams};
+pub use decentralised::Decentralised;
 pub use error::ControlError;
 pub use law::{ControlInput, ControlOutput, Controller, Law, SampleCount};
 pub use lqr::{Lqr, LqrParams, LqrState};

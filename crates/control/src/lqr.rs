@@ -165,6 +165,11 @@ pub struct Lqr {
 }
 
 impl Lqr {
+    /// The nominal model, for the registry's gravity setter.
+    pub(crate) fn nominal_mut(&mut self) -> &mut NominalModel {
+        &mut self.nominal
+    }
+
     /// LQR tracking on the nominal model with validated parameters.
     pub fn new(nominal: &Model, params: LqrParams) -> Result<Self, ControlError> {
         let n = nominal.nq();

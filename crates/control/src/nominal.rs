@@ -58,6 +58,20 @@ impl NominalModel {
         Ok(())
     }
 
+    /// Sets the gravitational acceleration (m/s², in the model's world frame): for a
+    /// controller whose base turns, e.g. one module of a decentralised arm.
+    pub fn set_gravity(&mut self, gravity: [f64; 3]) -> Result<(), ControlError> {
+        if let Some(index) = gravity.iter().position(|g| !g.is_finite()) {
+            return Err(ControlError::NotFinite {
+                what: "gravity",
+                index,
+                value: gravity[index],
+            });
+        }
+        self.model.gravity = glam::DVec3::from_array(gravity);
+        Ok(())
+    }
+
     /// The model and its buffers, for the other `modex-dynamics` algorithms (CRBA, h).
     pub fn parts_mut(&mut self) -> (&Model, &mut Data) {
         (&self.model, &mut self.data)

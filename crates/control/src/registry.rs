@@ -7,12 +7,15 @@ use crate::belbic_smc::{
     BelbicSmcLawA, BelbicSmcLawAParams, BelbicSmcLawB, BelbicSmcLawBParams, BelbicSmcState,
 };
 use crate::computed_torque::{ComputedTorque, ComputedTorqueParams};
+use crate::decentralised::Decentralised;
 use crate::error::ControlError;
 use crate::law::{Controller, Law, SampleCount};
 use crate::lqr::{Lqr, LqrParams, LqrState};
+use crate::nominal::NominalModel;
 use crate::smc::{Smc, SmcParams, SwitchingFunction};
 use modex_kinematics::Model;
 use serde::{Deserialize, Serialize};
+use std::ops::Range;
 
 /// Which control law a controller runs (the label for logs, plots and reports).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -31,6 +34,8 @@ pub enum ControlLaw {
     /// LQR tracking: computed-torque feed-forward + LQR feedback on the model linearised
     /// about the reference.
     Lqr,
+    /// A law run per module on each module's own model (`decentralised`).
+    Decentralised,
 }
 
 impl ControlLaw {
@@ -44,6 +49,7 @@ impl ControlLaw {
             Self::BelbicSmcLawA => "belbic-smc-law-a",
             Self::BelbicSmcLawB => "belbic-smc-law-b",
             Self::Lqr => "lqr",
+            Self::Decentralised => "decentralised",
         }
     }
 
@@ -63,6 +69,9 @@ impl ControlLaw {
             Self::Lqr => {
                 "LQR tracking, u = tau_ff + K [e; de] with K from the Riccati equation of the model linearised about the reference (not in the dissertation)"
             }
+            Self::Decentralised => {
+                "decentralised: one controller per module on its own module's model, the coupling left to its robust part (the dissertation's future work)"
+            }
         }
     }
 }
@@ -81,6 +90,8 @@ pub enum ControllerParams {
     BelbicSmcLawB(BelbicSmcLawBParams),
     /// LQR tracking.
     Lqr(LqrParams),
+    /// A law of the family run per module (its per-joint values sliced by module).
+    Decentralised(Box<ControllerParams>),
 }
 
 impl ControllerParams {
@@ -93,12 +104,23 @@ impl ControllerParams {
             Self::BelbicSmcLawA(_) => "belbic_smc_law_a",
             Self::BelbicSmcLawB(_) => "belbic_smc_law_b",
             Self::Lqr(_) => "lqr",
+            Self::Decentralised(_) => "decentralised",
         }
     }
 
     /// Checks the parameters for a robot with `dof` joints.
     pub fn validate(&self, dof: usize) -> Result<(), ControlError> {
         match self {
+            Self::Decentralised(inner) => {
+                if matches!(**inner, Self::Decentralised(_)) {
+                    return Err(ControlError::InvalidParameter {
+                        field: "decentralised".into(),
+                        value: f64::NAN,
+                        allowed: "a law of the family, not another decentralised controller",
+                    });
+                }
+                inner.validate(dof)
+            }
             Self::ComputedTorque(p) => p.validate(dof),
             Self::Smc(p) => p.validate(dof),
             Self::BelbicSmcLawA(p) => p.validate(dof),
@@ -115,6 +137,7 @@ impl ControllerParams {
             Self::BelbicSmcLawA(p) => Box::new(BelbicSmcLawA::new(nominal, p.clone())?),
             Self::BelbicSmcLawB(p) => Box::new(BelbicSmcLawB::new(nominal, p.clone())?),
             Self::Lqr(p) => Box::new(Lqr::new(nominal, p.clone())?),
+            Self::Decentralised(p) => Box::new(Decentralised::new(nominal, (**p).clone())?),
         })
     }
 }
@@ -136,6 +159,8 @@ pub enum ControllerState {
     BelbicSmcLawB(BelbicSmcState),
     /// LQR tracking: the gain in use and its age.
     Lqr(LqrState),
+    /// Decentralised: every module's state, base to tip.
+    Decentralised(Vec<ControllerState>),
 }
 
 impl ControllerState {
@@ -148,6 +173,7 @@ impl ControllerState {
             Self::BelbicSmcLawA(_) => "belbic_smc_law_a",
             Self::BelbicSmcLawB(_) => "belbic_smc_law_b",
             Self::Lqr(_) => "lqr",
+            Self::Decentralised(_) => "decentralised",
         }
     }
 }
@@ -180,6 +206,10 @@ pub trait TunableController: Controller {
 
     /// Continues from a saved state (checked first; on error nothing changes).
     fn restore_state(&mut self, state: &ControllerState) -> Result<(), ControlError>;
+
+    /// Sets the nominal model's gravity (m/s², world frame of the model): for a controller
+    /// whose base turns, such as one module of a [`Decentralised`] arm.
+    fn set_gravity(&mut self, gravity: [f64; 3]) -> Result<(), ControlError>;
 }
 
 /// A [`Law`] of the built-in family: how its typed parameters and state sit in the enums.
@@ -201,6 +231,9 @@ pub trait Registered: Law {
 
     /// This law's state, if `state` is of this law.
     fn unwrap_state(state: &ControllerState) -> Option<&Self::State>;
+
+    /// See [`TunableController::set_gravity`].
+    fn set_gravity(&mut self, gravity: [f64; 3]) -> Result<(), ControlError>;
 }
 
 impl<L: Registered> TunableController for L {
@@ -225,6 +258,10 @@ impl<L: Registered> TunableController for L {
     fn restore_state(&mut self, state: &ControllerState) -> Result<(), ControlError> {
         let s = L::unwrap_state(state).ok_or_else(|| mismatch("state", L::KIND, state.kind()))?;
         self.restore(s)
+    }
+
+    fn set_gravity(&mut self, gravity: [f64; 3]) -> Result<(), ControlError> {
+        Registered::set_gravity(self, gravity)
     }
 }
 
@@ -259,6 +296,11 @@ macro_rules! registered {
                     ControllerState::$state(s) => Some(s),
                     _ => None,
                 }
+            }
+
+            fn set_gravity(&mut self, gravity: [f64; 3]) -> Result<(), ControlError> {
+                let nominal: &mut NominalModel = self.nominal_mut();
+                nominal.set_gravity(gravity)
             }
         }
     };
@@ -334,7 +376,25 @@ impl ControllerParams {
                 "torque_weight",
                 "gain_period_s",
             ],
+            Self::Decentralised(inner) => inner.parameter_names(),
         }
+    }
+
+    /// The parameters of joints `joints` alone, every per-joint vector sliced: the law of one
+    /// module of a decentralised arm.
+    pub fn restricted(&self, joints: Range<usize>) -> Result<ControllerParams, ControlError> {
+        let mut p = self.clone();
+        for name in self.parameter_names() {
+            if let Slot::PerJoint(v) = p.slot(name)? {
+                let n = v.len();
+                let slice = v
+                    .get(joints.clone())
+                    .ok_or_else(|| joint_out_of_range(name, joints.end.saturating_sub(1), n))?
+                    .to_vec();
+                *v = slice;
+            }
+        }
+        Ok(p)
     }
 
     /// Whether the named parameter has one value per joint (`false`: one for the law).
@@ -398,6 +458,7 @@ impl ControllerParams {
         let known = self.parameter_names();
         let law = self.kind();
         let slot = match (self, name) {
+            (Self::Decentralised(inner), name) => return inner.slot(name),
             (Self::ComputedTorque(p), "proportional_gain") => {
                 Slot::PerJoint(&mut p.proportional_gain)
             }

@@ -126,6 +126,11 @@ pub struct Smc {
 }
 
 impl Smc {
+    /// The nominal model, for the registry's gravity setter.
+    pub(crate) fn nominal_mut(&mut self) -> &mut NominalModel {
+        &mut self.nominal
+    }
+
     /// SMC on the nominal model with validated parameters.
     pub fn new(nominal: &Model, params: SmcParams) -> Result<Self, ControlError> {
         params.validate(nominal.nq())?;

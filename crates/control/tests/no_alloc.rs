@@ -31,6 +31,11 @@ fn control_steps_do_not_allocate() {
             gain_period: 0.0,
             ..LqrParams::e9()
         }),
+        // Per module: forward kinematics for the module bases, one law per module.
+        ControllerParams::Decentralised(Box::new(ControllerParams::Smc(SmcParams::e9()))),
+        ControllerParams::Decentralised(Box::new(ControllerParams::BelbicSmcLawB(
+            BelbicSmcLawBParams::e9(),
+        ))),
     ];
     let q: Vec<f64> = (0..n).map(|i| 0.01 * i as f64).collect();
     let qd: Vec<f64> = (0..n).map(|i| 0.1 - 0.02 * i as f64).collect();

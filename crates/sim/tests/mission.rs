@@ -517,3 +517,32 @@ fn a_written_controller_table_reads_back_exactly() {
         assert_eq!(&control.params, params, "law {}", params.kind());
     }
 }
+
+/// `decentralised = true` runs the law per module through the mission loop: the case study
+/// with boundary-layer SMC per module tracks its reference (no divergence over 0.3 s).
+#[test]
+fn a_decentralised_controller_runs_a_mission() {
+    let text = case_study_text().replace(
+        "law = \"smc\"",
+        "law = \"smc\"\ndecentralised = true\nboundary_layer = [0.05, 0.5, 0.5, 0.05, 0.5, 0.5, 0.5]",
+    );
+    let f = mission_file(&text);
+    let mut m = f
+        .missions
+        .into_iter()
+        .find(|m| {
+            m.control.as_ref().is_some_and(|c| {
+                matches!(c.params, modex_control::ControllerParams::Decentralised(_))
+            })
+        })
+        .expect("a decentralised mission");
+    m.duration = 0.3;
+    let run = run_mission(&m, &mut NoObserver).unwrap();
+    let cl = run.closed_loop.as_ref().expect("a controlled run");
+    assert!(cl.completed(), "{:?}", cl.status);
+    assert!(
+        cl.joints.iter().all(|j| j.max_error < 0.05),
+        "{:?}",
+        cl.joints
+    );
+}

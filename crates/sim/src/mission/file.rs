@@ -19,6 +19,7 @@
 //! sliding_slope = 10.0          # per-joint values: one number for all, or one per joint
 //! switching_gain = [10.0, 5.0, 5.0, 10.0, 5.0, 2.5, 2.5]
 //! # boundary_layer = 0.5        # smc: K sat(s/Φ) instead of K sign(s)
+//! # decentralised = true        # any law: one controller per module on its own model
 //!
 //! [[plant]]                     # any number (each controller runs on each plant)
 //! label = "seeded ±5 %"
@@ -158,6 +159,7 @@ struct FileController {
     velocity_weight: Option<Spanned<PerJoint>>,
     torque_weight: Option<Spanned<PerJoint>>,
     gain_period_s: Option<Spanned<f64>>,
+    decentralised: Option<Spanned<bool>>,
 }
 
 #[derive(Clone, Copy, Deserialize)]
@@ -321,6 +323,13 @@ pub fn controller_table(label: &str, params: &ControllerParams) -> String {
         let _ = writeln!(out, "{k} = {v}");
     };
     line("label", format!("{label:?}"));
+    let params = match params {
+        ControllerParams::Decentralised(inner) => {
+            line("decentralised", "true".into());
+            &**inner
+        }
+        p => p,
+    };
     let belbic = |line: &mut dyn FnMut(&str, String), b: &BelbicParams| {
         line("sensory_weight", list(&b.sensory_weight));
         line("cue_control_weight", list(&b.cue_control_weight));
@@ -373,6 +382,8 @@ pub fn controller_table(label: &str, params: &ControllerParams) -> String {
             line("torque_weight", list(&p.torque_weight));
             line("gain_period_s", format!("{:?}", p.gain_period));
         }
+        // Nested decentralisation is refused by `validate`; nothing more to write.
+        ControllerParams::Decentralised(_) => {}
     }
     out
 }
@@ -552,6 +563,14 @@ fn controller_params(
             },
         })
     };
+    if let (Law::None, Some(d)) = (law, &f.decentralised) {
+        return Err(ctx.error(
+            &d.span(),
+            key("decentralised"),
+            d.get_ref().to_string(),
+            "law `none` has no controller to run per module",
+        ));
+    }
     let params = match law {
         Law::None => return Ok(None),
         Law::Smc => ControllerParams::Smc(SmcParams {
@@ -589,6 +608,11 @@ fn controller_params(
             torque_weight: required(&f.torque_weight, "torque_weight", true)?,
             gain_period: rate(&f.gain_period_s, "gain_period_s", 0.01)?,
         }),
+    };
+    let params = if f.decentralised.as_ref().is_some_and(|d| *d.get_ref()) {
+        ControllerParams::Decentralised(Box::new(params))
+    } else {
+        params
     };
     params
         .validate(n)
