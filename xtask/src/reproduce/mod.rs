@@ -1,6 +1,7 @@
 //! `cargo xtask reproduce`: regenerates the dissertation's results into `target/reproduce/`.
 
 pub mod case_study;
+pub mod control_scaling;
 pub mod design;
 pub mod dynamics;
 pub mod kinematics;
@@ -181,7 +182,8 @@ computation_errors!(
     modex_control::ControlError,
     modex_sim::SimError,
     modex_redundancy::RedundancyError,
-    modex_planner::PlannerError
+    modex_planner::PlannerError,
+    modex_design_opt::DesignError
 );
 
 /// What every experiment is run with.
@@ -423,6 +425,10 @@ pub const EXPERIMENTS: &[(&str, &str)] = &[
         "E8 Monte Carlo: every controller over 100 seeded uncertainty draws (a sweep), error and chattering distributions",
     ),
     (
+        "control-scaling",
+        "the conjecture: law B vs SMC over DOF (hyper-N) x speed, centralised and per module, printed gains",
+    ),
+    (
         "planning",
         "E9 planner and IK: potential-field path with tangential escape (Fig. 22), influence window, OCA-IK, baselines",
     ),
@@ -550,6 +556,7 @@ pub fn run(names: &[String], out: &Path, budget: Budget, views: bool) -> Result<
             "workspace" => finish(&workspace::run(&config)?, &dir, budget, v)?,
             "single-link" => finish(&single_link::run(&config)?, &dir, budget, v)?,
             "robustness" => finish(&robustness::run(&config)?, &dir, budget, v)?,
+            "control-scaling" => finish(&control_scaling::run(&config)?, &dir, budget, v)?,
             "planning" => finish(&planning::run(&config)?, &dir, budget, v)?,
             "case-study" => finish(&case_study::run(&config)?, &dir, budget, v)?,
             other => {

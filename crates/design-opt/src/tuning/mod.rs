@@ -262,22 +262,21 @@ impl Assessment {
     }
 }
 
-/// A validated [`TuningConfig`] with its nominal model.
+/// A tracking task and its scoring, validated, with the nominal model: runs any controller on
+/// the task's draws and scores it (what a tuning run, or a comparison of laws, evaluates).
 #[derive(Clone, Debug)]
-pub struct TuningProblem {
-    config: TuningConfig,
+pub struct TaskEvaluator {
+    task: TrackingTask,
+    scoring: Scoring,
     nominal: Model,
-    variables: Vec<Variable>,
 }
 
-impl TuningProblem {
-    /// Checks the config: the robot builds, the base controller builds on it, the
-    /// reference, scales and limits have one entry per joint, every searched parameter is
-    /// one of the law's with a valid joint and bounds, and the search settings are valid.
-    pub fn new(config: TuningConfig) -> Result<Self, DesignError> {
-        let nominal = Model::from_description(&config.task.robot)?;
+impl TaskEvaluator {
+    /// Checks the task and the scoring: the robot builds, the reference, scales and limits
+    /// have one entry per joint, the disturbance fits the robot, the loop settings are valid.
+    pub fn new(task: TrackingTask, scoring: Scoring) -> Result<Self, DesignError> {
+        let nominal = Model::from_description(&task.robot)?;
         let n = nominal.nq();
-        let task = &config.task;
         if task.reference.as_reference().dof() != n {
             return Err(DesignError::DimensionMismatch {
                 what: "task.reference (joints)".into(),
@@ -318,11 +317,173 @@ impl TuningProblem {
                 got: w,
             });
         }
-        let scoring = &config.scoring;
         per_joint_positive("scoring.error_scale", &scoring.error_scale, n)?;
         if let Some(l) = &scoring.torque_limit {
             per_joint_positive("scoring.torque_limit", l, n)?;
         }
+        Ok(Self {
+            task,
+            scoring,
+            nominal,
+        })
+    }
+
+    /// The task.
+    #[must_use]
+    pub fn task(&self) -> &TrackingTask {
+        &self.task
+    }
+
+    /// The scoring.
+    #[must_use]
+    pub fn scoring(&self) -> &Scoring {
+        &self.scoring
+    }
+
+    /// The controller's (nominal) model.
+    #[must_use]
+    pub fn nominal(&self) -> &Model {
+        &self.nominal
+    }
+
+    /// The plant of draw `draw` and its eq. 79 disturbance seed (see the module docs).
+    pub fn plant_of(&self, draw: u64) -> Result<(Model, u64), DesignError> {
+        let task = &self.task;
+        let mut rng = ChaCha8Rng::seed_from_u64(task.seed);
+        rng.set_stream(draw);
+        let factors = ParameterFactors::drawn(self.nominal.nq(), task.uncertainty, &mut rng);
+        let disturbance_seed = rng.random::<u64>();
+        Ok((perturbed_model(&task.robot, &factors)?, disturbance_seed))
+    }
+
+    /// Runs `params` on draw `draw`'s plant from the reference's state at t = 0.
+    pub fn run_draw(
+        &self,
+        params: &ControllerParams,
+        draw: u64,
+    ) -> Result<DrawOutcome, DesignError> {
+        let (truth, disturbance_seed) = self.plant_of(draw)?;
+        let n = truth.nq();
+        let task = &self.task;
+        let reference = task.reference.as_reference();
+        let (mut q0, mut qd0, mut qdd0) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        reference.sample(0.0, &mut q0, &mut qd0, &mut qdd0);
+        let mut plant = Plant::new(&truth, &q0, &qd0)?;
+        let mut controller = params.build(&self.nominal)?;
+        let mut disturbance: Box<dyn Disturbance> = match task.disturbance {
+            TuningDisturbance::None => Box::new(NoDisturbance),
+            TuningDisturbance::Eq78 => Box::new(SingleLinkDisturbance),
+            TuningDisturbance::Eq79 { hold } => {
+                Box::new(CaseStudyDisturbance::new(disturbance_seed, hold))
+            }
+        };
+        let mut options = task.options.clone();
+        options.log_every = 0;
+        options.keep_robust_series = false;
+        let report = run_closed_loop(
+            &mut plant,
+            controller.as_mut(),
+            reference,
+            disturbance.as_mut(),
+            &options,
+        )?;
+        Ok(DrawOutcome::of(
+            draw,
+            report.status,
+            report.time,
+            &report.joints,
+        ))
+    }
+
+    /// The score of a controller's draws (in draw order).
+    #[must_use]
+    pub fn assess(&self, draws: &[DrawOutcome]) -> Assessment {
+        let scoring = &self.scoring;
+        let duration = self.task.options.duration;
+        let mut errors = Vec::with_capacity(draws.len());
+        let mut chattering = Vec::with_capacity(draws.len());
+        let (mut violation, mut diverged) = (0.0, 0);
+        let mut utilisation: Option<f64> = None;
+        for d in draws {
+            let e = d
+                .last_cycle_rms_error
+                .iter()
+                .zip(&scoring.error_scale)
+                .map(|(e, s)| e / s)
+                .fold(0.0, f64::max);
+            errors.push(e);
+            chattering.push(d.robust_tv_rate.iter().sum::<f64>());
+            if let RunStatus::Diverged(_) = d.status {
+                diverged += 1;
+                violation += 1.0 + (1.0 - d.time / duration).clamp(0.0, 1.0);
+            }
+            if let Some(limits) = &scoring.torque_limit {
+                for (u, l) in d.effort_max.iter().zip(limits) {
+                    let r = u / l;
+                    utilisation = Some(utilisation.map_or(r, |x: f64| x.max(r)));
+                    if r > 1.0 {
+                        violation += r - 1.0;
+                    }
+                }
+            }
+        }
+        let combine = |v: &[f64]| {
+            let x = match scoring.aggregate {
+                Aggregate::Worst => v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+                Aggregate::Mean => v.iter().sum::<f64>() / v.len().max(1) as f64,
+            };
+            if x.is_finite() { x } else { f64::MAX }
+        };
+        // A NaN utilisation (a run that diverged to NaN torques) is a violation, not a
+        // number to report.
+        if utilisation.is_some_and(|u| !u.is_finite()) {
+            utilisation = None;
+            if diverged == 0 {
+                violation += 1.0;
+            }
+        }
+        Assessment {
+            objectives: [combine(&errors), combine(&chattering)],
+            violation: if violation.is_finite() {
+                violation
+            } else {
+                f64::MAX
+            },
+            diverged_draws: diverged,
+            torque_utilisation: utilisation,
+        }
+    }
+
+    /// Runs every draw of `params` (in parallel) and scores them: one evaluation.
+    pub fn evaluate(
+        &self,
+        params: &ControllerParams,
+    ) -> Result<(Vec<DrawOutcome>, Assessment), DesignError> {
+        use rayon::prelude::*;
+        let draws: Vec<DrawOutcome> = (0..self.task.draws)
+            .into_par_iter()
+            .map(|d| self.run_draw(params, d))
+            .collect::<Result<_, _>>()?;
+        let a = self.assess(&draws);
+        Ok((draws, a))
+    }
+}
+
+/// A validated [`TuningConfig`]: its task evaluator and decision variables.
+#[derive(Clone, Debug)]
+pub struct TuningProblem {
+    config: TuningConfig,
+    evaluator: TaskEvaluator,
+    variables: Vec<Variable>,
+}
+
+impl TuningProblem {
+    /// Checks the config: the task and scoring (see [`TaskEvaluator::new`]), the base
+    /// controller builds on the robot, every searched parameter is one of the law's with a
+    /// valid joint and bounds, and the search settings are valid.
+    pub fn new(config: TuningConfig) -> Result<Self, DesignError> {
+        let evaluator = TaskEvaluator::new(config.task.clone(), config.scoring.clone())?;
+        let n = evaluator.nominal().nq();
         config.controller.validate(n)?;
         if config.parameters.is_empty() {
             return Err(DesignError::Empty {
@@ -389,7 +550,7 @@ impl TuningProblem {
         Nsga2::new(variables.clone(), SENSES.to_vec(), config.search.clone())?;
         Ok(Self {
             config,
-            nominal,
+            evaluator,
             variables,
         })
     }
@@ -403,7 +564,7 @@ impl TuningProblem {
     /// The controller's (nominal) model.
     #[must_use]
     pub fn nominal(&self) -> &Model {
-        &self.nominal
+        self.evaluator.nominal()
     }
 
     /// The decision variables (one per searched parameter; log-scaled ones in log₁₀).
@@ -416,130 +577,37 @@ impl TuningProblem {
     /// set (validated).
     pub fn params_of(&self, variables: &[f64]) -> Result<ControllerParams, DesignError> {
         let p = apply(&self.config, variables)?;
-        p.validate(self.nominal.nq())?;
+        p.validate(self.nominal().nq())?;
         Ok(p)
     }
 
-    /// The plant of draw `draw` and its eq. 79 disturbance seed (see the module docs).
-    pub fn plant_of(&self, draw: u64) -> Result<(Model, u64), DesignError> {
-        let task = &self.config.task;
-        let mut rng = ChaCha8Rng::seed_from_u64(task.seed);
-        rng.set_stream(draw);
-        let factors = ParameterFactors::drawn(self.nominal.nq(), task.uncertainty, &mut rng);
-        let disturbance_seed = rng.random::<u64>();
-        Ok((perturbed_model(&task.robot, &factors)?, disturbance_seed))
+    /// The task evaluator (run and score any controller on the task's draws).
+    #[must_use]
+    pub fn evaluator(&self) -> &TaskEvaluator {
+        &self.evaluator
     }
 
-    /// Runs `params` on draw `draw`'s plant from the reference's state at t = 0.
+    /// See [`TaskEvaluator::run_draw`].
     pub fn run_draw(
         &self,
         params: &ControllerParams,
         draw: u64,
     ) -> Result<DrawOutcome, DesignError> {
-        let (truth, disturbance_seed) = self.plant_of(draw)?;
-        let n = truth.nq();
-        let task = &self.config.task;
-        let reference = task.reference.as_reference();
-        let (mut q0, mut qd0, mut qdd0) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        reference.sample(0.0, &mut q0, &mut qd0, &mut qdd0);
-        let mut plant = Plant::new(&truth, &q0, &qd0)?;
-        let mut controller = params.build(&self.nominal)?;
-        let mut disturbance: Box<dyn Disturbance> = match task.disturbance {
-            TuningDisturbance::None => Box::new(NoDisturbance),
-            TuningDisturbance::Eq78 => Box::new(SingleLinkDisturbance),
-            TuningDisturbance::Eq79 { hold } => {
-                Box::new(CaseStudyDisturbance::new(disturbance_seed, hold))
-            }
-        };
-        let mut options = task.options.clone();
-        options.log_every = 0;
-        options.keep_robust_series = false;
-        let report = run_closed_loop(
-            &mut plant,
-            controller.as_mut(),
-            reference,
-            disturbance.as_mut(),
-            &options,
-        )?;
-        Ok(DrawOutcome::of(
-            draw,
-            report.status,
-            report.time,
-            &report.joints,
-        ))
+        self.evaluator.run_draw(params, draw)
     }
 
-    /// The score of a candidate's draws (in draw order).
+    /// See [`TaskEvaluator::assess`].
     #[must_use]
     pub fn assess(&self, draws: &[DrawOutcome]) -> Assessment {
-        let scoring = &self.config.scoring;
-        let duration = self.config.task.options.duration;
-        let mut errors = Vec::with_capacity(draws.len());
-        let mut chattering = Vec::with_capacity(draws.len());
-        let (mut violation, mut diverged) = (0.0, 0);
-        let mut utilisation: Option<f64> = None;
-        for d in draws {
-            let e = d
-                .last_cycle_rms_error
-                .iter()
-                .zip(&scoring.error_scale)
-                .map(|(e, s)| e / s)
-                .fold(0.0, f64::max);
-            errors.push(e);
-            chattering.push(d.robust_tv_rate.iter().sum::<f64>());
-            if let RunStatus::Diverged(_) = d.status {
-                diverged += 1;
-                violation += 1.0 + (1.0 - d.time / duration).clamp(0.0, 1.0);
-            }
-            if let Some(limits) = &scoring.torque_limit {
-                for (u, l) in d.effort_max.iter().zip(limits) {
-                    let r = u / l;
-                    utilisation = Some(utilisation.map_or(r, |x: f64| x.max(r)));
-                    if r > 1.0 {
-                        violation += r - 1.0;
-                    }
-                }
-            }
-        }
-        let combine = |v: &[f64]| {
-            let x = match scoring.aggregate {
-                Aggregate::Worst => v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-                Aggregate::Mean => v.iter().sum::<f64>() / v.len().max(1) as f64,
-            };
-            if x.is_finite() { x } else { f64::MAX }
-        };
-        // A NaN utilisation (a run that diverged to NaN torques) is a violation, not a
-        // number to report.
-        if utilisation.is_some_and(|u| !u.is_finite()) {
-            utilisation = None;
-            if diverged == 0 {
-                violation += 1.0;
-            }
-        }
-        Assessment {
-            objectives: [combine(&errors), combine(&chattering)],
-            violation: if violation.is_finite() {
-                violation
-            } else {
-                f64::MAX
-            },
-            diverged_draws: diverged,
-            torque_utilisation: utilisation,
-        }
+        self.evaluator.assess(draws)
     }
 
-    /// Runs every draw of `params` (in parallel) and scores them: one evaluation.
+    /// See [`TaskEvaluator::evaluate`].
     pub fn evaluate(
         &self,
         params: &ControllerParams,
     ) -> Result<(Vec<DrawOutcome>, Assessment), DesignError> {
-        use rayon::prelude::*;
-        let draws: Vec<DrawOutcome> = (0..self.config.task.draws)
-            .into_par_iter()
-            .map(|d| self.run_draw(params, d))
-            .collect::<Result<_, _>>()?;
-        let a = self.assess(&draws);
-        Ok((draws, a))
+        self.evaluator.evaluate(params)
     }
 }
 
