@@ -16,11 +16,11 @@ use crate::output::write_atomic;
 use crate::reproduce::{Claim, Config, Error, Outcome, verdict};
 use modex_control::{BelbicSmcLawBParams, ControlInput, ControllerParams, SmcParams};
 use modex_design_opt::tuning::{
-    Aggregate, Assessment, Scoring, TaskEvaluator, TrackingReference, TrackingTask,
+    Aggregate, Assessment, DrawOutcome, Scoring, TaskEvaluator, TrackingReference, TrackingTask,
     TuningDisturbance,
 };
 use modex_kinematics::module::defaults::hyper_chain;
-use modex_sim::{CosineReference, LoopOptions};
+use modex_sim::{CosineReference, LoopOptions, RunStatus};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::f64::consts::PI;
@@ -37,6 +37,10 @@ pub const LAWS: [&str; 2] = ["smc-sign", "belbic-smc-law-b"];
 pub const SEED: u64 = 1600;
 /// E8's period (s).
 const PERIOD: f64 = 2.5;
+/// A run *tracks* when it completes with a scaled error at most this (100: 0.1 m on an
+/// extension, 1 rad on a revolute joint); a run that completes further off has lost the
+/// reference (joints spinning under gravity) without tripping the guard.
+pub const TRACKING_BOUND: f64 = 100.0;
 
 /// One run: a law, centralised or not, on one chain at one speed.
 #[derive(Clone, Debug, Serialize)]
@@ -55,6 +59,10 @@ pub struct Cell {
     pub completed: bool,
     /// When it diverged (s), if it did.
     pub diverged_at_s: Option<f64>,
+    /// What tripped the guard (`q[97]`, `qd[3]`, `controller output …`), if it did.
+    pub diverged_on: Option<String>,
+    /// Completed with a tracking error ≤ [`TRACKING_BOUND`].
+    pub tracks: bool,
     /// Worst joint's last-cycle RMS error, scaled (completed runs only).
     pub tracking_error: Option<f64>,
     /// Total variation per second of the robust input, summed over the joints (completed
@@ -77,11 +85,11 @@ pub struct ControlScaling {
     pub step_s: f64,
     /// The runs, by N, speed, law, centralised first.
     pub cells: Vec<Cell>,
-    /// Per law and decentralisation: the largest N at which every speed completed (`None`:
-    /// not even the smallest).
+    /// Per law and decentralisation: the largest N that tracks at every speed (`None`: not
+    /// even the smallest).
     pub largest_stable: Vec<LargestStable>,
-    /// The cells where law B has both the smaller error and the lower chattering
-    /// (centralised).
+    /// The cells where law B tracks and SMC does not, or both track and law B has both the
+    /// smaller error and the lower chattering (centralised).
     pub law_b_dominates: Vec<(usize, f64)>,
     /// Wall time of the whole study (s): a measurement.
     pub wall_time_s: f64,
@@ -96,7 +104,7 @@ pub struct LargestStable {
     pub law: String,
     /// Decentralised or not.
     pub decentralised: bool,
-    /// The largest N of the study with every speed completed.
+    /// The largest N of the study that tracks at every speed.
     pub modules: Option<usize>,
 }
 
@@ -207,7 +215,7 @@ pub fn run(config: &Config) -> Result<ControlScaling, Error> {
     }
     let progress = crate::output::progress_bar(specs.len() as u64);
     progress.set_message("control-scaling: runs");
-    let runs: Vec<Result<(Assessment, f64, f64), Error>> = specs
+    let runs: Vec<Result<(Assessment, DrawOutcome, f64), Error>> = specs
         .par_iter()
         .map(|&(m, s, law, decentralised)| {
             let e = evaluator(m, s, cycles, step)?;
@@ -222,14 +230,22 @@ pub fn run(config: &Config) -> Result<ControlScaling, Error> {
                 .map_err(|e| Error::Computation(e.to_string()))?;
             let t = step_time_ms(&e, &params, timed_steps)?;
             progress.inc(1);
-            Ok((a, draws[0].time, t))
+            let draw = draws.into_iter().next().ok_or("a run without its draw")?;
+            Ok((a, draw, t))
         })
         .collect();
     progress.finish_and_clear();
     let mut cells = Vec::with_capacity(specs.len());
     for (&(m, s, law, decentralised), r) in specs.iter().zip(runs) {
-        let (a, reached, t) = r?;
+        let (a, draw, t) = r?;
         let completed = a.diverged_draws == 0;
+        let diverged_on = match &draw.status {
+            RunStatus::Completed => None,
+            RunStatus::Diverged(d) => Some(match d.joint {
+                Some(j) => format!("{}[{j}]", d.quantity),
+                None => d.quantity.clone(),
+            }),
+        };
         cells.push(Cell {
             modules: m,
             dof: 3 * m + 1,
@@ -237,7 +253,9 @@ pub fn run(config: &Config) -> Result<ControlScaling, Error> {
             law: law.into(),
             decentralised,
             completed,
-            diverged_at_s: (!completed).then_some(reached),
+            diverged_at_s: (!completed).then_some(draw.time),
+            diverged_on,
+            tracks: completed && a.objectives[0] <= TRACKING_BOUND,
             tracking_error: completed.then_some(a.objectives[0]),
             chattering: completed.then_some(a.objectives[1]),
             controller_step_time_ms: t,
@@ -248,8 +266,8 @@ pub fn run(config: &Config) -> Result<ControlScaling, Error> {
             .iter()
             .find(|c| c.modules == m && c.speed == s && c.law == law && c.decentralised == d)
     };
-    // Law B dominates SMC in a cell when it completes and SMC diverges, or when both
-    // complete and law B is better on both scores.
+    // Law B dominates SMC in a cell when it tracks and SMC does not, or when both track and
+    // law B is better on both scores.
     let mut dominated = Vec::new();
     for &m in &modules {
         for &s in &speeds {
@@ -257,14 +275,12 @@ pub fn run(config: &Config) -> Result<ControlScaling, Error> {
                 cell(m, s, "belbic-smc-law-b", false),
                 cell(m, s, "smc-sign", false),
             );
-            let wins = match (b, smc) {
-                (Some(b), Some(smc)) if b.completed && !smc.completed => true,
-                (Some(b), Some(smc)) => matches!(
+            let wins = matches!((b, smc), (Some(b), Some(smc)) if b.tracks
+            && (!smc.tracks
+                || matches!(
                     (b.tracking_error, smc.tracking_error, b.chattering, smc.chattering),
                     (Some(eb), Some(es), Some(cb), Some(cs)) if eb < es && cb < cs
-                ),
-                _ => false,
-            };
+                )));
             if wins {
                 dominated.push((m, s));
             }
@@ -308,7 +324,7 @@ pub fn run(config: &Config) -> Result<ControlScaling, Error> {
                 .filter(|&m| {
                     speeds
                         .iter()
-                        .all(|&s| cell(m, s, law, decentralised).is_some_and(|c| c.completed))
+                        .all(|&s| cell(m, s, law, decentralised).is_some_and(|c| c.tracks))
                 })
                 .max();
             largest_stable.push(LargestStable {
@@ -340,20 +356,22 @@ impl Outcome for ControlScaling {
 
     fn write_files(&self, dir: &Path) -> Result<(), String> {
         let mut csv = String::from(
-            "modules,dof,speed,law,decentralised,completed,diverged_at_s,tracking_error,chattering,controller_step_time_ms\n",
+            "modules,dof,speed,law,decentralised,completed,tracks,diverged_at_s,diverged_on,tracking_error,chattering,controller_step_time_ms\n",
         );
         let opt = |x: Option<f64>| x.map_or(String::new(), |v| format!("{v:.6e}"));
         for c in &self.cells {
             let _ = writeln!(
                 csv,
-                "{},{},{},{},{},{},{},{},{},{:.6}",
+                "{},{},{},{},{},{},{},{},{},{},{},{:.6}",
                 c.modules,
                 c.dof,
                 c.speed,
                 c.law,
                 c.decentralised,
                 c.completed,
+                c.tracks,
                 opt(c.diverged_at_s),
+                c.diverged_on.as_deref().unwrap_or(""),
                 opt(c.tracking_error),
                 opt(c.chattering),
                 c.controller_step_time_ms
@@ -423,7 +441,7 @@ impl ControlScaling {
             "# Control scaling — law B vs SMC over DOF and speed, centralised and per module\n\n\
              One seeded ±{:.0} % plant (seed {}), {} cycle(s) at h = {:e} s, E8's printed gains per \
              module. Every run: `cells.csv`.\n\n\
-             | N | speed | law | structure | completed | error | chattering | step (µs) |\n|---|---|---|---|---|---|---|---|\n",
+             | N | speed | law | structure | outcome | error | chattering | step (µs) |\n|---|---|---|---|---|---|---|---|\n",
             100.0 * self.uncertainty,
             self.seed,
             self.cycles,
@@ -442,10 +460,14 @@ impl ControlScaling {
                 } else {
                     "centralised"
                 },
-                if c.completed {
-                    "yes".to_string()
-                } else {
-                    format!("diverged at {:.3} s", c.diverged_at_s.unwrap_or(f64::NAN))
+                match (c.tracks, c.completed) {
+                    (true, _) => "tracks".to_string(),
+                    (false, true) => "completed, lost the reference".to_string(),
+                    (false, false) => format!(
+                        "diverged at {:.3} s ({})",
+                        c.diverged_at_s.unwrap_or(f64::NAN),
+                        c.diverged_on.as_deref().unwrap_or("?")
+                    ),
                 },
                 opt(c.tracking_error),
                 opt(c.chattering),
@@ -453,7 +475,7 @@ impl ControlScaling {
             );
         }
         md.push_str(
-            "\n## Largest chain stable at every speed\n\n| law | structure | N |\n|---|---|---|\n",
+            "\n## Largest chain that tracks at every speed\n\n| law | structure | N |\n|---|---|---|\n",
         );
         for s in &self.largest_stable {
             let _ = writeln!(
@@ -497,8 +519,8 @@ mod tests {
                         .unwrap()
                 };
                 let (b, smc) = (get("belbic-smc-law-b"), get("smc-sign"));
-                let win = b.completed
-                    && (!smc.completed
+                let win = b.tracks
+                    && (!smc.tracks
                         || (b.tracking_error < smc.tracking_error
                             && b.chattering < smc.chattering));
                 assert_eq!(win, r.law_b_dominates.contains(&(m, s)));
@@ -520,7 +542,8 @@ mod tests {
                 })
                 .unwrap()
         };
-        assert!(c(false).completed);
+        assert!(c(false).tracks);
+        assert!(r.cells.iter().all(|c| c.tracks <= c.completed));
         assert_ne!(c(false).tracking_error, c(true).tracking_error);
         assert!(r.cells.iter().all(|c| c.controller_step_time_ms > 0.0));
     }
