@@ -3,7 +3,6 @@
 pub mod belbic;
 pub mod belbic_smc;
 pub mod computed_torque;
-pub mod decentralised;
 pub mod error;
 pub mod law;
 pub mod lqr;
@@ -20,7 +19,6 @@ pub use belbic_smc::{
     BelbicSmcState, CueErrorWeight,
 };
 pub use computed_torque::{ComputedTorque, ComputedTorqueParams};
-pub use decentralised::Decentralised;
 pub use error::ControlError;
 pub use law::{ControlInput, ControlOutput, Controller, Law, SampleCount};
 pub use lqr::{Lqr, LqrParams, LqrState};
@@ -30,6 +28,7 @@ pub use lyapunov::{
     switching_gain_bound,
 };
 pub use nominal::NominalModel;
+pub use registry::Decentralised;
 pub use registry::{ControlLaw, ControllerParams, ControllerState, Registered, TunableController};
 pub use riccati::Care;
 pub use smc::{Smc, SmcParams, SwitchingFunction, saturation, sign};

@@ -7,7 +7,6 @@ use crate::belbic_smc::{
     BelbicSmcLawA, BelbicSmcLawAParams, BelbicSmcLawB, BelbicSmcLawBParams, BelbicSmcState,
 };
 use crate::computed_torque::{ComputedTorque, ComputedTorqueParams};
-use crate::decentralised::Decentralised;
 use crate::error::ControlError;
 use crate::law::{Controller, Law, SampleCount};
 use crate::lqr::{Lqr, LqrParams, LqrState};
@@ -16,6 +15,10 @@ use crate::smc::{Smc, SmcParams, SwitchingFunction};
 use modex_kinematics::Model;
 use serde::{Deserialize, Serialize};
 use std::ops::Range;
+
+pub mod decentralised;
+
+pub use decentralised::Decentralised;
 
 /// Which control law a controller runs (the label for logs, plots and reports).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
