@@ -30,6 +30,9 @@ pub struct TuneArgs {
     /// Start over: ignore (and replace) a checkpoint of this config in the output folder.
     #[arg(long)]
     pub fresh: bool,
+    /// Write into an output folder that holds files of something else (not a tuning run).
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// The config with the `--quick` budget applied.
@@ -67,6 +70,15 @@ pub fn run(args: &TuneArgs) -> Result<PathBuf, CommandError> {
             })
             .join(&config.name)
     });
+    let holds_other_files = std::fs::read_dir(&out).is_ok_and(|mut d| d.next().is_some())
+        && !out.join("checkpoint.json").exists()
+        && !out.join("report.json").exists();
+    if holds_other_files && !args.force {
+        return Err(CommandError::Input(format!(
+            "{} is not empty and holds no tuning run (no checkpoint.json or report.json); pass --force to write into it or --out to write elsewhere",
+            out.display()
+        )));
+    }
     std::fs::create_dir_all(&out)
         .map_err(|e| CommandError::Failed(format!("{}: {e}", out.display())))?;
     let checkpoint = out.join("checkpoint.json");

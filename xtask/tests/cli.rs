@@ -431,6 +431,24 @@ fn tune_quick_writes_a_front_and_resumes_from_its_checkpoint() {
         assert_eq!(first[key], again[key], "{key}");
     }
 
+    // A folder of something else is not written into without --force.
+    let other = common::fresh_dir("tune-not-a-run");
+    std::fs::write(other.join("notes.txt"), "mine").unwrap();
+    let o = xtask()
+        .arg("tune")
+        .arg(&config)
+        .args(["--quick", "--out"])
+        .arg(&other)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--force"));
+    assert_eq!(
+        std::fs::read_dir(&other).unwrap().count(),
+        1,
+        "nothing written"
+    );
+
     let bad = tmp("bad-tuning.toml");
     std::fs::write(
         &bad,
