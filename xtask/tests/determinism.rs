@@ -139,6 +139,6 @@ fn modex_experiments() -> Vec<(String, String)> {
                 .map(|(n, d)| (n.to_string(), d.trim().to_string()))
         })
         .collect();
-    assert_eq!(list.len(), 11, "the eleven experiments in --help:\n{text}");
+    assert_eq!(list.len(), 12, "the twelve experiments in --help:\n{text}");
     list
 }

@@ -289,3 +289,38 @@ fn the_example_configs_load() {
         p.params_of(&lower).unwrap();
     }
 }
+
+#[test]
+fn fronts_compare_at_equal_chattering_over_their_overlap() {
+    use modex_design_opt::nsga2::CandidateId;
+    use modex_design_opt::tuning::{Assessment, TunedController, at_equal_chattering};
+    let front = |points: &[(f64, f64)]| -> Vec<TunedController> {
+        points
+            .iter()
+            .enumerate()
+            .map(|(k, &(error, chattering))| TunedController {
+                id: CandidateId {
+                    generation: 0,
+                    index: k as u32,
+                },
+                values: vec![],
+                params: modex_control::ControllerParams::Smc(modex_control::SmcParams::e8()),
+                assessment: Assessment {
+                    objectives: [error, chattering],
+                    violation: 0.0,
+                    diverged_draws: 0,
+                    torque_utilisation: None,
+                },
+            })
+            .collect()
+    };
+    // a spans chattering 1..10, b 2..20: levels in [2, 10].
+    let a = front(&[(5.0, 1.0), (2.0, 4.0), (1.0, 10.0)]);
+    let b = front(&[(4.0, 2.0), (3.0, 5.0), (0.5, 20.0)]);
+    let c = at_equal_chattering(&a, &b);
+    assert_eq!(c.levels, [2.0, 4.0, 5.0, 10.0]);
+    assert_eq!(c.first_error, [5.0, 2.0, 2.0, 1.0]);
+    assert_eq!(c.second_error, [4.0, 4.0, 3.0, 3.0]);
+    assert_eq!(c.first_better(), 3);
+    assert!(at_equal_chattering(&a, &[]).levels.is_empty());
+}

@@ -4,6 +4,7 @@ pub mod case_study;
 pub mod control_scaling;
 pub mod design;
 pub mod dynamics;
+pub mod e8_tuned;
 pub mod kinematics;
 pub mod manipulability;
 pub mod planning;
@@ -425,6 +426,10 @@ pub const EXPERIMENTS: &[(&str, &str)] = &[
         "E8 Monte Carlo: every controller over 100 seeded uncertainty draws (a sweep), error and chattering distributions",
     ),
     (
+        "e8-tuned",
+        "E8 revisited: law B and boundary-layer SMC tuned by NSGA-II, compared at equal chattering",
+    ),
+    (
         "control-scaling",
         "the conjecture: law B vs SMC over DOF (hyper-N) x speed, centralised and per module, printed gains",
     ),
@@ -463,6 +468,23 @@ fn fingerprint_with_scenarios(scenarios: &std::path::Path, budget: Budget) -> St
         text.push_str(name);
         text.push('\n');
         text.push_str(body);
+    }
+    // The tuning files e8-tuned reads.
+    let mut tuning: Vec<std::path::PathBuf> = std::fs::read_dir(scenarios.with_file_name("tuning"))
+        .into_iter()
+        .flatten()
+        .filter_map(Result::ok)
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    tuning.sort();
+    for p in &tuning {
+        text.push_str(
+            &p.file_name()
+                .map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
+        );
+        text.push('\n');
+        text.push_str(&std::fs::read_to_string(p).unwrap_or_default());
     }
     // The scenario files the planning experiments read from the fixtures folder.
     let mut files: Vec<std::path::PathBuf> = ["", "local-minima"]
@@ -556,6 +578,7 @@ pub fn run(names: &[String], out: &Path, budget: Budget, views: bool) -> Result<
             "workspace" => finish(&workspace::run(&config)?, &dir, budget, v)?,
             "single-link" => finish(&single_link::run(&config)?, &dir, budget, v)?,
             "robustness" => finish(&robustness::run(&config)?, &dir, budget, v)?,
+            "e8-tuned" => finish(&e8_tuned::run(&config)?, &dir, budget, v)?,
             "control-scaling" => finish(&control_scaling::run(&config)?, &dir, budget, v)?,
             "planning" => finish(&planning::run(&config)?, &dir, budget, v)?,
             "case-study" => finish(&case_study::run(&config)?, &dir, budget, v)?,

@@ -963,3 +963,68 @@ pub fn knee(front: &[TunedController]) -> Option<&TunedController> {
         d(a).total_cmp(&d(b)).then(a.id.cmp(&b.id))
     })
 }
+
+/// Two fronts compared at equal chattering: at every chattering level both fronts span, the
+/// smallest tracking error each reaches without chattering more.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EqualChattering {
+    /// The levels: every front member's chattering inside the overlap of the two fronts'
+    /// chattering ranges, ascending.
+    pub levels: Vec<f64>,
+    /// The first front's best error at each level.
+    pub first_error: Vec<f64>,
+    /// The second front's best error at each level.
+    pub second_error: Vec<f64>,
+}
+
+impl EqualChattering {
+    /// Levels at which the first front has the strictly smaller error.
+    #[must_use]
+    pub fn first_better(&self) -> usize {
+        self.first_error
+            .iter()
+            .zip(&self.second_error)
+            .filter(|(a, b)| a < b)
+            .count()
+    }
+}
+
+/// Compares two fronts at equal chattering (see [`EqualChattering`]); empty when the fronts'
+/// chattering ranges do not overlap or a front is empty.
+#[must_use]
+pub fn at_equal_chattering(
+    first: &[TunedController],
+    second: &[TunedController],
+) -> EqualChattering {
+    let chattering = |f: &[TunedController]| -> Vec<f64> {
+        f.iter().map(|t| t.assessment.objectives[1]).collect()
+    };
+    let (ca, cb) = (chattering(first), chattering(second));
+    let span = |c: &[f64]| {
+        (
+            c.iter().copied().fold(f64::INFINITY, f64::min),
+            c.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        )
+    };
+    let ((a0, a1), (b0, b1)) = (span(&ca), span(&cb));
+    let (lo, hi) = (a0.max(b0), a1.min(b1));
+    let mut levels: Vec<f64> = ca
+        .iter()
+        .chain(&cb)
+        .copied()
+        .filter(|&c| c >= lo && c <= hi)
+        .collect();
+    levels.sort_by(f64::total_cmp);
+    levels.dedup();
+    let best = |f: &[TunedController], c: f64| {
+        f.iter()
+            .filter(|t| t.assessment.objectives[1] <= c)
+            .map(|t| t.assessment.objectives[0])
+            .fold(f64::INFINITY, f64::min)
+    };
+    EqualChattering {
+        first_error: levels.iter().map(|&c| best(first, c)).collect(),
+        second_error: levels.iter().map(|&c| best(second, c)).collect(),
+        levels,
+    }
+}
