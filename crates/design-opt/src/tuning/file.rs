@@ -390,17 +390,15 @@ fn reference(
     task_span: &Range<usize>,
 ) -> Result<(RobotDescription, TrackingReference), DesignError> {
     let kind = task.reference.get_ref().as_str();
-    let forbid = |present: bool, span: Option<Range<usize>>, key: &str| {
-        if present {
-            Err(ctx.error(
-                &span.unwrap_or(0..0),
-                format!("task.{key}"),
-                "",
-                format!("is not read with reference = {kind:?}"),
-            ))
-        } else {
-            Ok(())
-        }
+    // A key given (its span) that this reference kind does not read.
+    let forbid = |given: Option<Range<usize>>, key: &str| match given {
+        Some(span) => Err(ctx.error(
+            &span,
+            format!("task.{key}"),
+            "",
+            format!("is not read with reference = {kind:?}"),
+        )),
+        None => Ok(()),
     };
     let robot = |required: bool| -> Result<Option<RobotDescription>, DesignError> {
         match &task.robot {
@@ -429,30 +427,14 @@ fn reference(
     };
     match kind {
         "e8" => {
-            forbid(
-                task.amplitude.is_some(),
-                task.amplitude.as_ref().map(Spanned::span),
-                "amplitude",
-            )?;
-            forbid(
-                task.period_s.is_some(),
-                task.period_s.as_ref().map(Spanned::span),
-                "period_s",
-            )?;
-            forbid(
-                task.mission.is_some(),
-                task.mission.as_ref().map(Spanned::span),
-                "mission",
-            )?;
+            forbid(task.amplitude.as_ref().map(Spanned::span), "amplitude")?;
+            forbid(task.period_s.as_ref().map(Spanned::span), "period_s")?;
+            forbid(task.mission.as_ref().map(Spanned::span), "mission")?;
             let robot = robot(false)?.unwrap_or_else(modex_sim::e8::description);
             Ok((robot, TrackingReference::Cosine(CosineReference::e8())))
         }
         "cosine" => {
-            forbid(
-                task.mission.is_some(),
-                task.mission.as_ref().map(Spanned::span),
-                "mission",
-            )?;
+            forbid(task.mission.as_ref().map(Spanned::span), "mission")?;
             let robot = robot(true)?.unwrap_or_else(modex_sim::e8::description);
             let amplitude = task.amplitude.as_ref().ok_or_else(|| {
                 ctx.error(
@@ -490,13 +472,8 @@ fn reference(
             ))
         }
         "mission" => {
+            forbid(task.amplitude.as_ref().map(Spanned::span), "amplitude")?;
             forbid(
-                task.amplitude.is_some(),
-                task.amplitude.as_ref().map(Spanned::span),
-                "amplitude",
-            )?;
-            forbid(
-                task.robot.is_some(),
                 task.robot.as_ref().map(Spanned::span),
                 "robot (the mission names it)",
             )?;
