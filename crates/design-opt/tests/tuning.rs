@@ -254,6 +254,13 @@ fn bad_tuning_files_are_located_errors() {
         ),
         (
             base.replace(
+                "reference = \"e8\"",
+                "reference = \"e8\"\namplitude = [0.1, 0.1, 0.1]",
+            ),
+            "task.amplitude",
+        ),
+        (
+            base.replace(
                 "error_scale = [0.001, 0.01, 0.01]",
                 "error_scale = [0.001, 0.01]",
             ),
