@@ -126,6 +126,72 @@ impl LocatedError {
     }
 }
 
+/// A config file's name and text, for errors located at a key's span and the range checks
+/// every file format makes (mission sections, tuning files).
+#[derive(Clone, Copy, Debug)]
+pub struct SourceText<'a> {
+    /// The file (as given).
+    pub file: &'a str,
+    /// Its whole text (spans index into it).
+    pub text: &'a str,
+}
+
+impl SourceText<'_> {
+    /// An error at `span`.
+    #[must_use]
+    pub fn error(
+        &self,
+        span: &Range<usize>,
+        key: impl Into<String>,
+        value: impl Into<String>,
+        problem: impl Into<String>,
+    ) -> Box<LocatedError> {
+        LocatedError::at(self.file, self.text, span, key, value, problem)
+    }
+
+    /// The value when finite and > 0, else an error naming `key`, the value and the `unit`
+    /// (may be empty).
+    pub fn positive(
+        &self,
+        v: &toml::Spanned<f64>,
+        key: &str,
+        unit: &str,
+    ) -> Result<f64, Box<LocatedError>> {
+        let x = *v.get_ref();
+        if x.is_finite() && x > 0.0 {
+            Ok(x)
+        } else {
+            let problem = if unit.is_empty() {
+                "must be finite and > 0".to_string()
+            } else {
+                format!("must be finite and > 0 {unit}")
+            };
+            Err(self.error(&v.span(), key, format!("{x:?}"), problem))
+        }
+    }
+
+    /// The value when in [lo, hi], else an error naming `key`, the value and the range.
+    pub fn integer(
+        &self,
+        v: &toml::Spanned<i64>,
+        key: &str,
+        lo: i64,
+        hi: i64,
+    ) -> Result<i64, Box<LocatedError>> {
+        let x = *v.get_ref();
+        if (lo..=hi).contains(&x) {
+            Ok(x)
+        } else {
+            Err(self.error(
+                &v.span(),
+                key,
+                x.to_string(),
+                format!("must be an integer in [{lo}, {hi}]"),
+            ))
+        }
+    }
+}
+
 /// The 1-based (line, column) of byte `offset` in `text` (columns count characters; an offset
 /// past the end is the end).
 #[must_use]

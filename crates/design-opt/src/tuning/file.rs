@@ -54,7 +54,7 @@ use super::{
 };
 use crate::error::DesignError;
 use crate::nsga2::Nsga2Options;
-use modex_kinematics::error::LocatedError;
+use modex_kinematics::error::{LocatedError, SourceText};
 use modex_kinematics::{Model, RobotDescription};
 use modex_sim::{
     ControllerTable, CosineReference, DivergenceGuard, Integrator, LoopOptions, MissionObserver,
@@ -134,8 +134,7 @@ struct FileSearch {
 
 /// A tuning file's text, its name and its folder (relative paths in it are resolved there).
 struct Ctx<'a> {
-    file: &'a str,
-    text: &'a str,
+    source: SourceText<'a>,
     dir: &'a Path,
 }
 
@@ -147,32 +146,17 @@ impl Ctx<'_> {
         value: impl Into<String>,
         problem: impl Into<String>,
     ) -> DesignError {
-        DesignError::File(LocatedError::at(
-            self.file, self.text, span, key, value, problem,
-        ))
+        DesignError::File(self.source.error(span, key, value, problem))
     }
 
     fn positive(&self, v: &Spanned<f64>, key: &str) -> Result<f64, DesignError> {
-        let x = *v.get_ref();
-        if x.is_finite() && x > 0.0 {
-            Ok(x)
-        } else {
-            Err(self.error(&v.span(), key, format!("{x:?}"), "must be finite and > 0"))
-        }
+        self.source.positive(v, key, "").map_err(DesignError::File)
     }
 
     fn integer(&self, v: &Spanned<i64>, key: &str, lo: i64, hi: i64) -> Result<i64, DesignError> {
-        let x = *v.get_ref();
-        if (lo..=hi).contains(&x) {
-            Ok(x)
-        } else {
-            Err(self.error(
-                &v.span(),
-                key,
-                x.to_string(),
-                format!("must be an integer in [{lo}, {hi}]"),
-            ))
-        }
+        self.source
+            .integer(v, key, lo, hi)
+            .map_err(DesignError::File)
     }
 }
 
@@ -197,7 +181,10 @@ pub fn load_tuning_file(path: &Path) -> Result<TuningConfig, DesignError> {
 /// [`load_tuning_file`] on text: `file` names it in messages, `dir` resolves its relative
 /// paths.
 pub fn parse_tuning_str(text: &str, file: &str, dir: &Path) -> Result<TuningConfig, DesignError> {
-    let ctx = Ctx { file, text, dir };
+    let ctx = Ctx {
+        source: SourceText { file, text },
+        dir,
+    };
     let raw: FileTuning = toml::from_str(text).map_err(|e| {
         let span = e.span().unwrap_or(0..0);
         ctx.error(&span, "", "", e.message().trim().to_string())

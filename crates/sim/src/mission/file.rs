@@ -196,52 +196,22 @@ struct FilePlant {
 
 type Located = Box<ScenarioFileError>;
 
-/// Located errors in the mission sections.
-struct Ctx<'a> {
-    file: &'a str,
-    text: &'a str,
+/// Located errors in the mission sections (the shared located-file helper, plus the
+/// per-joint values only these sections have).
+type Ctx<'a> = modex_kinematics::error::SourceText<'a>;
+
+trait PerJointValues {
+    /// n finite values ≥ 0 (`> 0` when `strict`).
+    fn per_joint(
+        &self,
+        v: &Spanned<PerJoint>,
+        key: &str,
+        n: usize,
+        strict: bool,
+    ) -> Result<Vec<f64>, Located>;
 }
 
-impl Ctx<'_> {
-    fn error(
-        &self,
-        span: &Range<usize>,
-        key: impl Into<String>,
-        value: impl Into<String>,
-        problem: impl Into<String>,
-    ) -> Located {
-        ScenarioFileError::at(self.file, self.text, span, key, value, problem)
-    }
-
-    fn positive(&self, v: &Spanned<f64>, key: &str, unit: &str) -> Result<f64, Located> {
-        let x = *v.get_ref();
-        if x.is_finite() && x > 0.0 {
-            Ok(x)
-        } else {
-            Err(self.error(
-                &v.span(),
-                key,
-                format!("{x:?}"),
-                format!("must be finite and > 0 {unit}"),
-            ))
-        }
-    }
-
-    fn integer(&self, v: &Spanned<i64>, key: &str, lo: i64, hi: i64) -> Result<i64, Located> {
-        let x = *v.get_ref();
-        if (lo..=hi).contains(&x) {
-            Ok(x)
-        } else {
-            Err(self.error(
-                &v.span(),
-                key,
-                x.to_string(),
-                format!("must be an integer in [{lo}, {hi}]"),
-            ))
-        }
-    }
-
-    /// n finite values ≥ 0 (`> 0` when `strict`).
+impl PerJointValues for Ctx<'_> {
     fn per_joint(
         &self,
         v: &Spanned<PerJoint>,
