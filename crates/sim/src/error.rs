@@ -68,6 +68,16 @@ pub enum SimError {
         /// What is wrong and what is allowed.
         problem: String,
     },
+    /// A joint trajectory file cannot be read or used (see [`crate::trajectory_file`]).
+    #[error("{file}{}: {problem}", line.map_or(String::new(), |l| format!(": line {l}")))]
+    TrajectoryFile {
+        /// The file.
+        file: String,
+        /// Its line (1-based; the header is line 1), when one is at fault.
+        line: Option<usize>,
+        /// What is wrong.
+        problem: String,
+    },
 }
 
 /// Checks that `x` has `n` finite entries.

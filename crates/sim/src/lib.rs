@@ -12,6 +12,7 @@ pub mod metrics;
 pub mod mission;
 pub mod monte_carlo;
 pub mod plant;
+pub mod trajectory_file;
 
 pub use adaptive::{AdaptiveOptions, AdaptiveReport, AdaptiveStatus, integrate_adaptive};
 pub use closed_loop::{

@@ -17,6 +17,7 @@ use modex_kinematics::{
 };
 use modex_planner::{ActsOn, World};
 use modex_sim::mission::{Mission, MissionFile};
+use modex_sim::trajectory_file::read_joint_trajectory;
 use serde_json::{Value, json};
 use std::io::BufRead as _;
 use std::path::{Path, PathBuf};
@@ -874,10 +875,9 @@ fn read_track(
         .map_err(|e| input(format!("{file}: {e} after the header")))
 }
 
-/// Reads a joint trajectory file into a track of `model`: CSV with a header, a time column
-/// `t_s` (s, increasing) and one column per joint, named `q_0` … `q_{n-1}` or by the joint names
-/// of the robot (`m1_extension`, …), in SI units (m, rad); other columns are ignored. The
-/// executed tool path is the FK of each row.
+/// Reads a joint trajectory file (`modex_sim::trajectory_file`: a `t_s` column and one per
+/// joint, `q_j` or the joint's name, SI units) into a track of `model`. The executed tool path
+/// is the FK of each row.
 fn read_trajectory(
     path: &Path,
     model: &Model,
@@ -885,38 +885,10 @@ fn read_trajectory(
     fps: f64,
 ) -> Result<Track, CommandError> {
     let file = path.display().to_string();
-    let text =
-        std::fs::read_to_string(path).map_err(|e| input(format!("{file}: cannot read: {e}")))?;
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines
-        .next()
-        .ok_or_else(|| input(format!("{file}: empty file")))?
-        .split(',')
-        .map(str::trim)
-        .collect();
-    let t_col = header
-        .iter()
-        .position(|h| *h == "t_s")
-        .ok_or_else(|| input(format!("{file}: the header has no time column `t_s`")))?;
-    let q_cols = model
-        .joints
-        .iter()
-        .enumerate()
-        .map(|(j, joint)| {
-            header
-                .iter()
-                .position(|h| *h == format!("q_{j}") || *h == joint.name)
-                .ok_or_else(|| {
-                    input(format!(
-                        "{file}: the header has no column for joint {j} (`q_{j}` or `{}`)",
-                        joint.name
-                    ))
-                })
-        })
-        .collect::<Result<Vec<_>, _>>()?;
+    let names: Vec<&str> = model.joints.iter().map(|j| j.name.as_str()).collect();
+    let trajectory = read_joint_trajectory(path, &names).map_err(input)?;
     let empty = World::acting_on_both(Scene::default());
     let world = world.unwrap_or(&empty);
-    let rows = text.lines().count().saturating_sub(1);
     let label = stem(path);
     let mut rec = TrackRecorder::new(
         Track::new(&label, &label, model),
@@ -924,43 +896,23 @@ fn read_trajectory(
         world,
         &[],
         fps,
-        rows,
+        trajectory.len(),
     );
     let mut data = model.create_data();
-    let mut q = vec![0.0; model.nq()];
-    for (i, line) in lines.enumerate() {
-        let number = i + 2;
-        if line.trim().is_empty() {
-            continue;
-        }
-        let fields: Vec<&str> = line.split(',').collect();
-        if fields.len() != header.len() {
-            return Err(input(format!(
-                "{file}: line {number} has {} fields, the header {}",
-                fields.len(),
-                header.len()
-            )));
-        }
-        let value = |c: usize| -> Result<f64, CommandError> {
-            fields[c].trim().parse::<f64>().map_err(|_| {
-                input(format!(
-                    "{file}: line {number}: column `{}`: `{}` is not a number",
-                    header[c], fields[c]
-                ))
-            })
-        };
-        let t = value(t_col)?;
-        for (j, c) in q_cols.iter().enumerate() {
-            q[j] = value(*c)?;
-        }
+    for ((t, q), number) in trajectory
+        .time
+        .iter()
+        .zip(&trajectory.q)
+        .zip(&trajectory.lines)
+    {
         let tool = if q.iter().all(|x| x.is_finite()) {
-            forward_kinematics(model, &mut data, &q)
+            forward_kinematics(model, &mut data, q)
                 .map_err(|e| input(format!("{file}: line {number}: {e}")))?;
             data.world_from_tool.translation
         } else {
             DVec3::ZERO
         };
-        rec.row(t, &q, None, tool)
+        rec.row(*t, q, None, tool)
             .map_err(|e| input(format!("{file}: line {number}: {e}")))?;
     }
     rec.finish()
