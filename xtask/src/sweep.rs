@@ -258,8 +258,8 @@ pub fn run(config: &Path, shard_arg: Option<&str>, out: &Path) -> Result<(), Str
     }
 }
 
-/// The one code path every kind takes.
-fn run_one<S: Sweep>(sweep: &S, shard: Shard, out: &Path) -> Result<(), String> {
+/// The one code path every kind takes (and the tuner's generations).
+pub(crate) fn run_one<S: Sweep>(sweep: &S, shard: Shard, out: &Path) -> Result<(), String> {
     let hash = config_hash(sweep.config()).map_err(|e| e.to_string())?;
     let start = std::time::Instant::now();
     let bar = crate::output::progress_bar(shard.tasks(sweep.task_count()).count() as u64);

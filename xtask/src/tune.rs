@@ -4,11 +4,20 @@
 //! controller marked, the knee and the extreme controllers of the front as scenario-file
 //! `[[controller]]` tables (`<label>-knee.toml`, …), and `checkpoint.json`, from which an
 //! interrupted run continues.
+//!
+//! On a cluster the same run advances one generation at a time: `--shard I/N` runs shard I of
+//! the pending generation's candidates × draws into `generation-G/` (every shard reads the
+//! same checkpoint, so they agree on the candidates), and `--merge` checks that every task
+//! is there exactly once, advances the checkpoint, and after the last generation writes the
+//! outputs — the same bits as one process (docs/cluster/slurm-tune.sh chains the steps).
 
 use crate::figures::{Series, front_plot};
 use crate::output::{CommandError, write_atomic, write_json};
-use modex_design_opt::tuning::{self, OBJECTIVES, TunedController, TuningConfig};
+use modex_design_opt::tuning::{
+    self, OBJECTIVES, TunedController, TuningConfig, TuningRun, TuningTaskOutput,
+};
 use modex_design_opt::{TuningProblem, load_tuning_file};
+use modex_sweep::{Merged, Shard, config_hash, merge_dir};
 use serde_json::json;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -33,6 +42,14 @@ pub struct TuneArgs {
     /// Write into an output folder that holds files of something else (not a tuning run).
     #[arg(long)]
     pub force: bool,
+    /// Run shard `I/N` (0-based) of the pending generation only, into `<out>/generation-G/`;
+    /// then `--merge`.
+    #[arg(long, conflicts_with_all = ["merge", "fresh"])]
+    pub shard: Option<String>,
+    /// Merge the pending generation's shard files, advance the checkpoint by one generation,
+    /// and write the outputs after the last.
+    #[arg(long, conflicts_with = "fresh")]
+    pub merge: bool,
 }
 
 /// The config with the `--quick` budget applied.
@@ -70,18 +87,27 @@ pub fn run(args: &TuneArgs) -> Result<PathBuf, CommandError> {
             })
             .join(&config.name)
     });
+    // A tuning run's folder: its checkpoint, its report, or (a run in shards before its
+    // first merge) generation 0's shard folder.
     let holds_other_files = std::fs::read_dir(&out).is_ok_and(|mut d| d.next().is_some())
         && !out.join("checkpoint.json").exists()
-        && !out.join("report.json").exists();
+        && !out.join("report.json").exists()
+        && !generation_dir(&out, 0).is_dir();
     if holds_other_files && !args.force {
         return Err(CommandError::Input(format!(
-            "{} is not empty and holds no tuning run (no checkpoint.json or report.json); pass --force to write into it or --out to write elsewhere",
+            "{} is not empty and holds no tuning run (no checkpoint.json, report.json or generation-0/); pass --force to write into it or --out to write elsewhere",
             out.display()
         )));
     }
     std::fs::create_dir_all(&out)
         .map_err(|e| CommandError::Failed(format!("{}: {e}", out.display())))?;
     let checkpoint = out.join("checkpoint.json");
+    if let Some(shard) = &args.shard {
+        return shard_step(&problem, shard, &out);
+    }
+    if args.merge {
+        return merge_step(&problem, &out);
+    }
     if args.fresh && checkpoint.exists() {
         std::fs::remove_file(&checkpoint)
             .map_err(|e| CommandError::Failed(format!("{}: {e}", checkpoint.display())))?;
@@ -101,15 +127,97 @@ pub fn run(args: &TuneArgs) -> Result<PathBuf, CommandError> {
             start.elapsed().as_secs_f64()
         );
     })
-    .map_err(|e| match e {
+    .map_err(design_error)?;
+    let seconds = start.elapsed().as_secs_f64();
+    write_outputs(&problem, &report, &out, seconds)?;
+    Ok(out)
+}
+
+/// A library error as the command reports it: a foreign checkpoint is the user's to fix.
+fn design_error(e: modex_design_opt::DesignError) -> CommandError {
+    match e {
         modex_design_opt::DesignError::Checkpoint { .. } => {
             CommandError::Input(format!("{e} (or pass --fresh to start over)"))
         }
         e => CommandError::Failed(e.to_string()),
-    })?;
-    let seconds = start.elapsed().as_secs_f64();
-    write_outputs(&problem, &report, &out, seconds)?;
-    Ok(out)
+    }
+}
+
+/// The folder of generation `g`'s shard files.
+fn generation_dir(out: &Path, g: u32) -> PathBuf {
+    out.join(format!("generation-{g}"))
+}
+
+/// `--shard I/N`: one shard of the pending generation.
+fn shard_step(problem: &TuningProblem, shard: &str, out: &Path) -> Result<PathBuf, CommandError> {
+    let shard: Shard = shard
+        .parse()
+        .map_err(|e| CommandError::Input(format!("--shard {shard}: {e}")))?;
+    let run = TuningRun::open(problem, Some(&out.join("checkpoint.json"))).map_err(design_error)?;
+    if run.is_finished() {
+        eprintln!(
+            "{}: every generation is merged (see {}); nothing to run",
+            problem.config().name,
+            out.join("report.json").display()
+        );
+        return Ok(out.to_path_buf());
+    }
+    let sweep = run.pending().map_err(design_error)?;
+    let dir = generation_dir(out, run.generation());
+    std::fs::create_dir_all(&dir)
+        .map_err(|e| CommandError::Failed(format!("{}: {e}", dir.display())))?;
+    eprintln!(
+        "tuning {}: generation {}/{}",
+        problem.config().name,
+        run.generation(),
+        problem.config().search.generations
+    );
+    crate::sweep::run_one(&sweep, shard, &dir).map_err(CommandError::Failed)?;
+    Ok(out.to_path_buf())
+}
+
+/// `--merge`: the pending generation's shards into the checkpoint; the outputs after the last.
+fn merge_step(problem: &TuningProblem, out: &Path) -> Result<PathBuf, CommandError> {
+    let start = std::time::Instant::now();
+    let checkpoint = out.join("checkpoint.json");
+    let mut run = TuningRun::open(problem, Some(&checkpoint)).map_err(design_error)?;
+    if !run.is_finished() {
+        let g = run.generation();
+        let sweep = run.pending().map_err(design_error)?;
+        let dir = generation_dir(out, g);
+        let hash = config_hash(modex_sweep::Sweep::config(&sweep))
+            .map_err(|e| CommandError::Failed(e.to_string()))?;
+        let merged: Merged<TuningTaskOutput> = merge_dir(&dir, Some(hash))
+            .map_err(|e| CommandError::Input(format!("{}: {e}", dir.display())))?;
+        let mut manifest = merged.manifest;
+        manifest.git_revision = Some(crate::output::git_revision());
+        let manifest_json =
+            serde_json::to_value(&manifest).map_err(|e| CommandError::Failed(e.to_string()))?;
+        write_json(&dir.join("manifest.json"), &manifest_json)?;
+        let scored = run.advance(&sweep, &merged.results).map_err(design_error)?;
+        let feasible = scored.iter().filter(|(_, _, a)| a.feasible()).count();
+        let count = scored.len();
+        run.save(&checkpoint).map_err(design_error)?;
+        eprintln!(
+            "tuning {}: generation {g}/{} merged from {} shard files: {feasible}/{count} feasible",
+            problem.config().name,
+            problem.config().search.generations,
+            manifest.shard_files.len(),
+        );
+        if !run.is_finished() {
+            eprintln!(
+                "  next: generation {}'s shards (--shard I/N), then --merge",
+                run.generation()
+            );
+            return Ok(out.to_path_buf());
+        }
+    }
+    let (_, baseline) = problem
+        .evaluate(&problem.config().controller)
+        .map_err(design_error)?;
+    let report = run.report(baseline).map_err(design_error)?;
+    write_outputs(problem, &report, out, start.elapsed().as_secs_f64())?;
+    Ok(out.to_path_buf())
 }
 
 fn write_outputs(
@@ -122,7 +230,7 @@ fn write_outputs(
     let names: Vec<String> = config.parameters.iter().map(|p| p.name()).collect();
     // The front as a table: one row per controller, its searched values and its score.
     let mut csv = format!(
-        "generation,index,{},{},violation,diverged_draws,torque_utilisation\n",
+        "generation,index,{},{},violation,diverged_draws,torque_utilisation,gain_ratio\n",
         names.join(","),
         OBJECTIVES.join(",")
     );
@@ -131,7 +239,7 @@ fn write_outputs(
         let values: Vec<String> = t.values.iter().map(|v| format!("{v:e}")).collect();
         let _ = writeln!(
             csv,
-            "{},{},{},{:e},{:e},{},{},{}",
+            "{},{},{},{:e},{:e},{},{},{},{}",
             t.id.generation,
             t.id.index,
             values.join(","),
@@ -140,7 +248,8 @@ fn write_outputs(
             a.violation,
             a.diverged_draws,
             a.torque_utilisation
-                .map_or(String::new(), |u| format!("{u:.4}"))
+                .map_or(String::new(), |u| format!("{u:.4}")),
+            a.gain_ratio.map_or(String::new(), |r| format!("{r:.4}"))
         );
     };
     for t in &report.front {
@@ -189,7 +298,9 @@ fn write_outputs(
         ));
     }
     let figure_note = if report.front.is_empty() {
-        Some("no feasible controller: every candidate diverged or exceeded a torque limit")
+        Some(
+            "no feasible controller: every candidate diverged, exceeded a torque limit or fell short of the gain condition",
+        )
     } else {
         None
     };

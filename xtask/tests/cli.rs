@@ -470,3 +470,90 @@ fn tune_quick_writes_a_front_and_resumes_from_its_checkpoint() {
         "{err}"
     );
 }
+
+/// A tuning run advanced generation by generation from shards (`--shard I/N`, `--merge`)
+/// writes the same front and population as one `tune`; a merge with a shard missing is
+/// refused and changes nothing.
+#[test]
+fn tune_in_shards_and_merges_equals_one_process() {
+    let dir = common::fresh_dir("tune-sharded");
+    let config = dir.join("small.toml");
+    std::fs::write(
+        &config,
+        "name = \"small\"\n[task]\nrobot = \"e8\"\nreference = \"e8\"\nduration_s = 2.5\n\
+         step_s = 1e-4\ndisturbance = \"eq78\"\nuncertainty = 0.1\ndraws = 2\nseed = 3\n\
+         [controller]\nlaw = \"smc\"\nsliding_slope = 5.0\nswitching_gain = [4.0, 2.0, 1.5]\n\
+         boundary_layer = [0.05, 0.5, 0.5]\n\
+         [[parameter]]\nname = \"boundary_layer\"\nrelative = true\nlower = 0.01\nupper = 10.0\nscale = \"log\"\n\
+         [[parameter]]\nname = \"switching_gain\"\nrelative = true\nlower = 0.1\nupper = 10.0\nscale = \"log\"\n\
+         [scoring]\nerror_scale = [0.001, 0.01, 0.01]\ngain_condition = \"diagonal\"\n\
+         [search]\npopulation = 4\ngenerations = 1\nseed = 2\n",
+    )
+    .unwrap();
+    let tune = |out: &std::path::Path, extra: &[&str]| {
+        xtask()
+            .arg("tune")
+            .arg(&config)
+            .arg("--out")
+            .arg(out)
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let whole = dir.join("whole");
+    let o = tune(&whole, &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let sharded = dir.join("sharded");
+    // Generation 0's merge without shard 1 is refused.
+    assert!(tune(&sharded, &["--shard", "0/2"]).status.success());
+    let o = tune(&sharded, &["--merge"]);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        !sharded.join("checkpoint.json").exists(),
+        "nothing advanced"
+    );
+    for g in 0..2 {
+        for shard in ["1/2", "0/2"] {
+            let o = tune(&sharded, &["--shard", shard]);
+            assert!(
+                o.status.success(),
+                "g{g} {shard}: {}",
+                String::from_utf8_lossy(&o.stderr)
+            );
+        }
+        let o = tune(&sharded, &["--merge"]);
+        assert!(
+            o.status.success(),
+            "g{g}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert!(
+            sharded
+                .join(format!("generation-{g}/manifest.json"))
+                .exists()
+        );
+    }
+    let json = |d: &std::path::Path| {
+        serde_json::from_slice::<serde_json::Value>(&read(d, "report.json")).unwrap()
+    };
+    let (a, b) = (json(&whole), json(&sharded));
+    for key in [
+        "config_hash",
+        "front",
+        "population",
+        "baseline",
+        "evaluations",
+    ] {
+        assert_eq!(a[key], b[key], "{key}");
+    }
+    assert_eq!(read(&whole, "front.csv"), read(&sharded, "front.csv"));
+    // A finished run has nothing left to shard.
+    let o = tune(&sharded, &["--shard", "0/2"]);
+    assert!(o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("nothing to run"));
+}

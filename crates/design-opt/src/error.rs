@@ -15,6 +15,14 @@ pub enum DesignError {
         /// The allowed range, in words.
         allowed: String,
     },
+    /// A setting that does not fit the rest of the config (no single number is at fault).
+    #[error("`{field}`: {problem}")]
+    Inconsistent {
+        /// The field, as named in configs.
+        field: String,
+        /// What does not fit, in words.
+        problem: String,
+    },
     /// A number of modules outside the range a formula or a search covers.
     #[error("{what}: {value} modules is outside {min}..={max}")]
     ModuleCountOutOfRange {

@@ -26,7 +26,7 @@ pub use pareto::{Sense, hypervolume_2d, non_dominated};
 pub use tuning::file::{load_tuning_file, parse_tuning_str};
 pub use tuning::{
     Assessment, TaskEvaluator, TunedController, TunedParameter, TuningConfig, TuningProblem,
-    TuningReport, TuningSweep, TuningSweepConfig, tune,
+    TuningReport, TuningRun, TuningSweep, TuningSweepConfig, tune,
 };
 pub use units::{Torque, Volume};
 pub use utility::{Decision, UtilityConfig, argmax, decide_default, decide_linear};

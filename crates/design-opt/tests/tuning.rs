@@ -317,6 +317,7 @@ fn fronts_compare_at_equal_chattering_over_their_overlap() {
                     violation: 0.0,
                     diverged_draws: 0,
                     torque_utilisation: None,
+                    gain_ratio: None,
                 },
             })
             .collect()
@@ -330,4 +331,56 @@ fn fronts_compare_at_equal_chattering_over_their_overlap() {
     assert_eq!(c.second_error, [4.0, 4.0, 3.0, 3.0]);
     assert_eq!(c.first_better(), 3);
     assert!(at_equal_chattering(&a, &[]).levels.is_empty());
+}
+
+#[test]
+fn a_file_reference_is_the_trajectory_it_holds() {
+    // E8's cosine written at 1 ms as a user's CSV (positions only; the rates are differenced).
+    let dir = fresh_dir("file-reference");
+    let cosine = modex_sim::CosineReference::e8();
+    let mut csv = String::from("t_s,q_0,q_1,q_2\n");
+    let (mut q, mut qd, mut qdd) = ([0.0; 3], [0.0; 3], [0.0; 3]);
+    for k in 0..=2500 {
+        let t = k as f64 * 1e-3;
+        modex_sim::JointReference::sample(&cosine, t, &mut q, &mut qd, &mut qdd);
+        csv.push_str(&format!("{t},{},{},{}\n", q[0], q[1], q[2]));
+    }
+    std::fs::write(dir.join("e8.csv"), csv).unwrap();
+    let text = boundary_layer_text(8, 1).replace(
+        "reference = \"e8\"",
+        "reference = \"file\"\ntrajectory = \"e8.csv\"",
+    );
+    let path = dir.join("file.toml");
+    std::fs::write(&path, &text).unwrap();
+    let p = TuningProblem::new(modex_design_opt::load_tuning_file(&path).unwrap()).unwrap();
+    let modex_design_opt::tuning::TrackingReference::Sampled(r) = &p.config().task.reference else {
+        panic!("a file reference is sampled");
+    };
+    assert_eq!(r.q.len(), 2501);
+    assert_eq!(p.config().task.options.duration, 2.5);
+    for k in [1, 700, 1900, 2499] {
+        modex_sim::JointReference::sample(&cosine, k as f64 * 1e-3, &mut q, &mut qd, &mut qdd);
+        for j in 0..3 {
+            assert_eq!(r.q[k][j], q[j]);
+            // Central differences: O(h²) = ω²/6 · h² of the rate's amplitude.
+            assert!((r.qd[k][j] - qd[j]).abs() < 1e-5, "row {k} joint {j}");
+        }
+    }
+    // It runs as any reference does, and scores near the analytic cosine's.
+    let (_, on_file) = p.evaluate(&p.config().controller).unwrap();
+    let analytic = problem(&boundary_layer_text(8, 1));
+    let (_, on_cosine) = analytic.evaluate(&analytic.config().controller).unwrap();
+    assert!(on_file.feasible() && on_cosine.feasible());
+    let rel = (on_file.objectives[0] / on_cosine.objectives[0] - 1.0).abs();
+    assert!(rel < 0.05, "{on_file:?} vs {on_cosine:?}");
+    // A bad file is an error at the key, carrying the CSV's own location.
+    std::fs::write(dir.join("e8.csv"), "t_s,q_0,q_1\n0,0,0\n").unwrap();
+    let msg = modex_design_opt::load_tuning_file(&path)
+        .unwrap_err()
+        .to_string();
+    assert!(msg.contains("task.trajectory"), "{msg}");
+    assert!(msg.contains("no column for joint 2"), "{msg}");
+    let missing = boundary_layer_text(8, 1).replace("reference = \"e8\"", "reference = \"file\"");
+    let msg = parse(&missing).unwrap_err().to_string();
+    assert!(msg.contains("needs trajectory"), "{msg}");
 }

@@ -16,8 +16,8 @@ use crate::output::write_atomic;
 use crate::reproduce::{Claim, Config, Error, Outcome, verdict};
 use modex_control::{BelbicSmcLawBParams, ControlInput, ControllerParams, SmcParams};
 use modex_design_opt::tuning::{
-    Aggregate, Assessment, DrawOutcome, Scoring, TaskEvaluator, TrackingReference, TrackingTask,
-    TuningDisturbance,
+    Aggregate, Assessment, DrawOutcome, GainCondition, Scoring, TaskEvaluator, TrackingReference,
+    TrackingTask, TuningDisturbance,
 };
 use modex_kinematics::module::defaults::hyper_chain;
 use modex_sim::{CosineReference, LoopOptions, RunStatus};
@@ -162,6 +162,7 @@ fn evaluator(modules: usize, speed: f64, cycles: usize, step: f64) -> Result<Tas
             aggregate: Aggregate::Worst,
             error_scale,
             torque_limit: None,
+            gain_condition: GainCondition::None,
         },
     )
     .map_err(|e| Error::Computation(e.to_string()))?;

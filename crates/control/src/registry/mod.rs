@@ -343,6 +343,22 @@ enum Slot<'a> {
 }
 
 impl ControllerParams {
+    /// The per-joint bound on the robust input that the Lyapunov gain condition (SPEC §2.13)
+    /// compares with the lumped uncertainty: SMC's switching gain K_r (|u_r| ≤ K_r), and
+    /// BELBIC-SMC's emotional gain K_m (|u_p| ≤ K_m, so K_m ≥ the bound is necessary);
+    /// `None` for the laws without a switching term (computed torque, LQR), where the
+    /// condition does not apply. A decentralised law answers for its inner law.
+    #[must_use]
+    pub fn switching_gain_cap(&self) -> Option<&[f64]> {
+        match self {
+            Self::Smc(p) => Some(&p.switching_gain),
+            Self::BelbicSmcLawA(p) => Some(&p.emotional_gain),
+            Self::BelbicSmcLawB(p) => Some(&p.emotional_gain),
+            Self::ComputedTorque(_) | Self::Lqr(_) => None,
+            Self::Decentralised(inner) => inner.switching_gain_cap(),
+        }
+    }
+
     /// The names of this law's numeric parameters, as the scenario files' `[[controller]]`
     /// tables spell them (what a tuner may set with [`ControllerParams::set_parameter`]).
     /// SMC has `boundary_layer` only with the saturation switch.

@@ -5,11 +5,13 @@
 //!
 //! [task]
 //! robot = "e8"                  # "e8": the SPEC E8 module; or a robot file (relative path)
-//! reference = "e8"              # "e8": SPEC E8's cosine; "cosine" (amplitude, period_s) or
-//!                               # "mission" (the kinematic run of `mission`, robot included)
+//! reference = "e8"              # "e8": SPEC E8's cosine; "cosine" (amplitude, period_s);
+//!                               # "mission" (the kinematic run of `mission`, robot included);
+//!                               # "file" (a joint trajectory CSV, `trajectory`, for `robot`)
 //! # amplitude = [0.015, 0.785, 0.393]
 //! # period_s = 2.5
 //! # mission = "../scenarios/case-study.toml"
+//! # trajectory = "path.csv"     # t_s, q_j (or joint names)[, qd_j, qdd_j]: evenly sampled
 //! disturbance = "eq78"          # none | eq78 (3 joints) | eq79 (7 joints)
 //! disturbance_hold_s = 0.001    # eq79's hold period
 //! duration_s = 7.5
@@ -41,6 +43,9 @@
 //! aggregate = "worst"           # or "mean" over the draws
 //! error_scale = [0.001, 0.01, 0.01]   # m or rad that count as 1; one number for all
 //! torque_limit = "robot"        # the robot's effort limits; or per-joint numbers; absent: none
+//! gain_condition = "diagonal"   # the Lyapunov gain condition: diagonal | sufficient; absent:
+//!                               # none (laws with a switching gain only: smc, belbic-smc-a/b)
+//! reaching_rate = 0.0           # η per joint (or one number) of the condition; default 0
 //!
 //! [search]
 //! population = 24
@@ -49,13 +54,14 @@
 //! ```
 
 use super::{
-    Aggregate, Scale, Scoring, TrackingReference, TrackingTask, TunedParameter, TuningConfig,
-    TuningDisturbance,
+    Aggregate, GainCondition, Scale, Scoring, TrackingReference, TrackingTask, TunedParameter,
+    TuningConfig, TuningDisturbance,
 };
 use crate::error::DesignError;
 use crate::nsga2::Nsga2Options;
 use modex_kinematics::error::{LocatedError, SourceText};
 use modex_kinematics::{Model, RobotDescription};
+use modex_sim::trajectory_file::read_joint_trajectory;
 use modex_sim::{
     ControllerTable, CosineReference, DivergenceGuard, Integrator, LoopOptions, MissionObserver,
     MissionStep, SampledJointReference,
@@ -84,6 +90,7 @@ struct FileTask {
     amplitude: Option<Spanned<Vec<f64>>>,
     period_s: Option<Spanned<f64>>,
     mission: Option<Spanned<String>>,
+    trajectory: Option<Spanned<String>>,
     disturbance: Option<Spanned<String>>,
     disturbance_hold_s: Option<Spanned<f64>>,
     duration_s: Option<Spanned<f64>>,
@@ -122,6 +129,8 @@ struct FileScoring {
     aggregate: Option<Aggregate>,
     error_scale: Option<Spanned<PerJointOrName>>,
     torque_limit: Option<Spanned<PerJointOrName>>,
+    gain_condition: Option<Spanned<String>>,
+    reaching_rate: Option<Spanned<PerJointOrName>>,
 }
 
 #[derive(Deserialize)]
@@ -414,6 +423,7 @@ fn reference(
     };
     match kind {
         "e8" => {
+            forbid(task.trajectory.as_ref().map(Spanned::span), "trajectory")?;
             forbid(task.amplitude.as_ref().map(Spanned::span), "amplitude")?;
             forbid(task.period_s.as_ref().map(Spanned::span), "period_s")?;
             forbid(task.mission.as_ref().map(Spanned::span), "mission")?;
@@ -422,6 +432,7 @@ fn reference(
         }
         "cosine" => {
             forbid(task.mission.as_ref().map(Spanned::span), "mission")?;
+            forbid(task.trajectory.as_ref().map(Spanned::span), "trajectory")?;
             let robot = robot(true)?.unwrap_or_else(modex_sim::e8::description);
             let amplitude = task.amplitude.as_ref().ok_or_else(|| {
                 ctx.error(
@@ -460,6 +471,7 @@ fn reference(
         }
         "mission" => {
             forbid(task.amplitude.as_ref().map(Spanned::span), "amplitude")?;
+            forbid(task.trajectory.as_ref().map(Spanned::span), "trajectory")?;
             forbid(
                 task.robot.as_ref().map(Spanned::span),
                 "robot (the mission names it)",
@@ -482,11 +494,39 @@ fn reference(
                 )
             })
         }
+        "file" => {
+            forbid(task.amplitude.as_ref().map(Spanned::span), "amplitude")?;
+            forbid(task.period_s.as_ref().map(Spanned::span), "period_s")?;
+            forbid(task.mission.as_ref().map(Spanned::span), "mission")?;
+            let robot = robot(true)?.unwrap_or_else(modex_sim::e8::description);
+            let t = task.trajectory.as_ref().ok_or_else(|| {
+                ctx.error(
+                    task_span,
+                    "task.trajectory",
+                    "",
+                    "reference = \"file\" needs trajectory (a joint trajectory CSV)",
+                )
+            })?;
+            let located = |e: &dyn std::fmt::Display| {
+                ctx.error(
+                    &t.span(),
+                    "task.trajectory",
+                    format!("{:?}", t.get_ref()),
+                    e.to_string(),
+                )
+            };
+            let model = Model::from_description(&robot).map_err(|e| located(&e))?;
+            let names: Vec<&str> = model.joints.iter().map(|j| j.name.as_str()).collect();
+            let reference = read_joint_trajectory(&ctx.dir.join(t.get_ref()), &names)
+                .and_then(|tr| tr.to_reference())
+                .map_err(|e| located(&e))?;
+            Ok((robot, TrackingReference::Sampled(reference)))
+        }
         other => Err(ctx.error(
             &task.reference.span(),
             "task.reference",
             format!("{other:?}"),
-            "must be one of e8, cosine, mission",
+            "must be one of e8, cosine, mission, file",
         )),
     }
 }
@@ -617,9 +657,72 @@ fn scoring(
             _ => Some(values(v, "scoring.torque_limit")?),
         },
     };
+    let reaching_rate = match f.and_then(|f| f.reaching_rate.as_ref()) {
+        None => vec![0.0; n],
+        Some(v) => match v.get_ref() {
+            // η = 0 is allowed (no finite-time margin), so the positive-values helper does
+            // not apply.
+            PerJointOrName::All(x) => vec![*x; n],
+            PerJointOrName::Each(xs) if xs.len() == n => xs.clone(),
+            other => {
+                return Err(ctx.error(
+                    &v.span(),
+                    "scoring.reaching_rate",
+                    match other {
+                        PerJointOrName::Name(s) => format!("{s:?}"),
+                        PerJointOrName::Each(xs) => format!("{xs:?}"),
+                        PerJointOrName::All(x) => format!("{x:?}"),
+                    },
+                    format!("needs one number ≥ 0 per joint ({n}) or a single number"),
+                ));
+            }
+        },
+    };
+    if let Some((i, x)) = reaching_rate
+        .iter()
+        .enumerate()
+        .find(|(_, x)| !(x.is_finite() && **x >= 0.0))
+    {
+        let span = f
+            .and_then(|f| f.reaching_rate.as_ref())
+            .map_or(0..0, Spanned::span);
+        return Err(ctx.error(
+            &span,
+            format!("scoring.reaching_rate[{i}]"),
+            format!("{x:?}"),
+            "must be finite and ≥ 0",
+        ));
+    }
+    let gain_condition = match f.and_then(|f| f.gain_condition.as_ref()) {
+        None => GainCondition::None,
+        Some(g) => match g.get_ref().as_str() {
+            "diagonal" => GainCondition::Diagonal { reaching_rate },
+            "sufficient" => GainCondition::Sufficient { reaching_rate },
+            "none" => GainCondition::None,
+            other => {
+                return Err(ctx.error(
+                    &g.span(),
+                    "scoring.gain_condition",
+                    format!("{other:?}"),
+                    "must be one of diagonal, sufficient, none",
+                ));
+            }
+        },
+    };
+    if let Some(r) = f.and_then(|f| f.reaching_rate.as_ref())
+        && gain_condition.is_none()
+    {
+        return Err(ctx.error(
+            &r.span(),
+            "scoring.reaching_rate",
+            "",
+            "is read only with gain_condition = \"diagonal\" or \"sufficient\"",
+        ));
+    }
     Ok(Scoring {
         aggregate: f.and_then(|f| f.aggregate).unwrap_or(Aggregate::Worst),
         error_scale,
         torque_limit,
+        gain_condition,
     })
 }

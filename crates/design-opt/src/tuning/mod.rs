@@ -24,12 +24,13 @@ pub mod file;
 use crate::error::DesignError;
 use crate::nsga2::{Candidate, CandidateId, Nsga2, Nsga2Options, Variable};
 use crate::pareto::Sense;
-use modex_control::ControllerParams;
+use modex_control::{ControllerParams, GainConditionTerms, diagonal_switching_gain};
 use modex_dynamics::perturb::{ParameterFactors, perturbed_model};
 use modex_kinematics::{Model, RobotDescription};
 use modex_sim::{
     CaseStudyDisturbance, CosineReference, Disturbance, JointMetrics, JointReference, LoopOptions,
-    NoDisturbance, Plant, RunStatus, SampledJointReference, SingleLinkDisturbance, run_closed_loop,
+    NoDisturbance, Plant, RunReport, RunStatus, SampledJointReference, SingleLinkDisturbance,
+    run_closed_loop,
 };
 use modex_sweep::Sweep;
 use rand::{RngExt, SeedableRng};
@@ -185,7 +186,71 @@ pub struct Scoring {
     pub error_scale: Vec<f64>,
     /// Per joint, the largest |u| allowed (N or N·m); `None`: unconstrained.
     pub torque_limit: Option<Vec<f64>>,
+    /// The Lyapunov gain condition the switching gains must meet (none by default).
+    #[serde(default, skip_serializing_if = "GainCondition::is_none")]
+    pub gain_condition: GainCondition,
 }
+
+/// The Lyapunov gain condition (SPEC §2.13) as a tuning constraint, for the laws with a
+/// switching term (SMC: K_r; BELBIC-SMC: K_m, for which it is necessary, not sufficient).
+///
+/// The lumped uncertainty a draw's controller must reject is evaluated along the reference
+/// on that draw's plant: D(t) = τ_plant(q_d, q̇_d, q̈_d) + τ_d(t) − u_n(t), with u_n the
+/// controller's own equivalent control at the reference state (its nominal model: the whole
+/// chain, or a module's alone when decentralised). The required gain of joint i is the
+/// largest bound over [`GAIN_CHECK_POINTS`] evenly spaced control samples (every sample of a
+/// shorter run); each joint whose gain falls short adds required/k_i − 1 to the violation.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", tag = "form", deny_unknown_fields)]
+pub enum GainCondition {
+    /// No condition.
+    #[default]
+    None,
+    /// k_i ≥ |D_i| + m_ii η_i: exact when M₀ is diagonal (SPEC's tighter form; with
+    /// off-diagonal inertia it needs a dominance margin).
+    Diagonal {
+        /// Reaching rate η_i ≥ 0 per joint (m/s² or rad/s²).
+        reaching_rate: Vec<f64>,
+    },
+    /// k_i ≥ Ψ_i + |u_n,i| (the corrected eq. 76): sufficient for either sign of s_i, and
+    /// conservative. M₀ and f₀ are the whole nominal chain's.
+    Sufficient {
+        /// Reaching rate η_i ≥ 0 per joint (m/s² or rad/s²).
+        reaching_rate: Vec<f64>,
+    },
+}
+
+impl GainCondition {
+    /// Whether no condition is asked for.
+    #[must_use]
+    pub fn is_none(&self) -> bool {
+        matches!(self, Self::None)
+    }
+
+    /// The reaching rates η, when a condition is asked for.
+    #[must_use]
+    pub fn reaching_rate(&self) -> Option<&[f64]> {
+        match self {
+            Self::None => None,
+            Self::Diagonal { reaching_rate } | Self::Sufficient { reaching_rate } => {
+                Some(reaching_rate)
+            }
+        }
+    }
+}
+
+/// The bound [`TaskEvaluator`] evaluates along the reference.
+enum BoundForm<'a> {
+    /// |D_i| + m_ii η_i.
+    Diagonal(&'a [f64]),
+    /// Ψ_i + |u_n,i|.
+    Sufficient(&'a [f64]),
+    /// |D_i| + Δ|τ_i| on the nominal chain.
+    Nominal(f64),
+}
+
+/// Samples of the reference at which the gain condition is evaluated, at most.
+pub const GAIN_CHECK_POINTS: u64 = 10_000;
 
 /// Everything a tuning run depends on.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -222,6 +287,14 @@ pub struct DrawOutcome {
     pub robust_tv_rate: Vec<f64>,
     /// Per joint: largest |u|.
     pub effort_max: Vec<f64>,
+    /// Per joint: the switching gain the gain condition asks for on this draw's plant (the
+    /// largest bound along the reference); empty without a condition.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub required_gain: Vec<f64>,
+    /// Per joint: required gain / the candidate's gain (> 1: the condition fails); empty
+    /// without a condition.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub gain_ratio: Vec<f64>,
 }
 
 impl DrawOutcome {
@@ -236,6 +309,8 @@ impl DrawOutcome {
                 .collect(),
             robust_tv_rate: joints.iter().map(|j| j.robust_tv_rate).collect(),
             effort_max: joints.iter().map(|j| j.effort_max).collect(),
+            required_gain: Vec::new(),
+            gain_ratio: Vec::new(),
         }
     }
 }
@@ -252,6 +327,10 @@ pub struct Assessment {
     pub diverged_draws: u64,
     /// Largest |u|/limit over joints and draws (`None` without limits).
     pub torque_utilisation: Option<f64>,
+    /// Largest required/actual switching gain over joints and draws (`None` without a gain
+    /// condition; > 1: the condition fails).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gain_ratio: Option<f64>,
 }
 
 impl Assessment {
@@ -321,6 +400,26 @@ impl TaskEvaluator {
         if let Some(l) = &scoring.torque_limit {
             per_joint_positive("scoring.torque_limit", l, n)?;
         }
+        if let Some(rates) = scoring.gain_condition.reaching_rate() {
+            if rates.len() != n {
+                return Err(DesignError::DimensionMismatch {
+                    what: "scoring.gain_condition.reaching_rate".into(),
+                    expected: n,
+                    got: rates.len(),
+                });
+            }
+            if let Some((i, r)) = rates
+                .iter()
+                .enumerate()
+                .find(|(_, r)| !(r.is_finite() && **r >= 0.0))
+            {
+                return Err(DesignError::invalid(
+                    format!("scoring.gain_condition.reaching_rate[{i}]"),
+                    *r,
+                    "finite and ≥ 0",
+                ));
+            }
+        }
         Ok(Self {
             task,
             scoring,
@@ -356,27 +455,56 @@ impl TaskEvaluator {
         Ok((perturbed_model(&task.robot, &factors)?, disturbance_seed))
     }
 
-    /// Runs `params` on draw `draw`'s plant from the reference's state at t = 0.
+    /// Runs `params` on draw `draw`'s plant from the reference's state at t = 0 and scores
+    /// the draw (with the gain condition, when the scoring asks for it).
     pub fn run_draw(
         &self,
         params: &ControllerParams,
         draw: u64,
     ) -> Result<DrawOutcome, DesignError> {
         let (truth, disturbance_seed) = self.plant_of(draw)?;
+        let report = self.run_on(params, &truth, disturbance_seed)?;
+        let mut outcome = DrawOutcome::of(draw, report.status, report.time, &report.joints);
+        if !self.scoring.gain_condition.is_none() {
+            let caps = params
+                .switching_gain_cap()
+                .ok_or_else(|| no_switching_gain(params))?;
+            outcome.required_gain = self.required_gain(params, &truth, disturbance_seed)?;
+            outcome.gain_ratio = outcome
+                .required_gain
+                .iter()
+                .zip(caps)
+                .map(|(r, k)| r / k)
+                .collect();
+        }
+        Ok(outcome)
+    }
+
+    /// The whole closed-loop report of `params` on draw `draw` (per-cycle metrics included):
+    /// what [`TaskEvaluator::run_draw`] scores.
+    pub fn run_report(
+        &self,
+        params: &ControllerParams,
+        draw: u64,
+    ) -> Result<RunReport, DesignError> {
+        let (truth, disturbance_seed) = self.plant_of(draw)?;
+        self.run_on(params, &truth, disturbance_seed)
+    }
+
+    fn run_on(
+        &self,
+        params: &ControllerParams,
+        truth: &Model,
+        disturbance_seed: u64,
+    ) -> Result<RunReport, DesignError> {
         let n = truth.nq();
         let task = &self.task;
         let reference = task.reference.as_reference();
         let (mut q0, mut qd0, mut qdd0) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         reference.sample(0.0, &mut q0, &mut qd0, &mut qdd0);
-        let mut plant = Plant::new(&truth, &q0, &qd0)?;
+        let mut plant = Plant::new(truth, &q0, &qd0)?;
         let mut controller = params.build(&self.nominal)?;
-        let mut disturbance: Box<dyn Disturbance> = match task.disturbance {
-            TuningDisturbance::None => Box::new(NoDisturbance),
-            TuningDisturbance::Eq78 => Box::new(SingleLinkDisturbance),
-            TuningDisturbance::Eq79 { hold } => {
-                Box::new(CaseStudyDisturbance::new(disturbance_seed, hold))
-            }
-        };
+        let mut disturbance = self.disturbance(disturbance_seed);
         let mut options = task.options.clone();
         options.log_every = 0;
         options.keep_robust_series = false;
@@ -387,12 +515,120 @@ impl TaskEvaluator {
             disturbance.as_mut(),
             &options,
         )?;
-        Ok(DrawOutcome::of(
-            draw,
-            report.status,
-            report.time,
-            &report.joints,
-        ))
+        Ok(report)
+    }
+
+    /// The disturbance of a draw.
+    fn disturbance(&self, seed: u64) -> Box<dyn Disturbance> {
+        match self.task.disturbance {
+            TuningDisturbance::None => Box::new(NoDisturbance),
+            TuningDisturbance::Eq78 => Box::new(SingleLinkDisturbance),
+            TuningDisturbance::Eq79 { hold } => Box::new(CaseStudyDisturbance::new(seed, hold)),
+        }
+    }
+
+    /// Per joint, the switching gain the scoring's gain condition asks for along the
+    /// reference on plant `truth` (see [`GainCondition`]).
+    pub fn required_gain(
+        &self,
+        params: &ControllerParams,
+        truth: &Model,
+        disturbance_seed: u64,
+    ) -> Result<Vec<f64>, DesignError> {
+        let form = match &self.scoring.gain_condition {
+            GainCondition::None => return Ok(Vec::new()),
+            GainCondition::Diagonal { reaching_rate } => BoundForm::Diagonal(reaching_rate),
+            GainCondition::Sufficient { reaching_rate } => BoundForm::Sufficient(reaching_rate),
+        };
+        self.gain_bound(params, truth, disturbance_seed, &form)
+    }
+
+    /// Switching gains sized from the nominal model alone, as a designer who knows the
+    /// uncertainty Δ but not the plant would: per joint, the largest over the reference of
+    /// |τ⁰ + τ_d − u_n| + Δ|τ⁰|, with τ⁰ the nominal chain's inverse dynamics at the reference
+    /// and τ_d draw 0's disturbance. The first term is what the controller's own model misses
+    /// on the nominal chain (nothing for a centralised law; the neighbours' coupling for a
+    /// decentralised one), the second the model error Δ makes of the torque. A base for
+    /// tuning a common factor on the gains (what `reproduce control-scaling` does); not a
+    /// guarantee — the gain condition on the draws checks that.
+    pub fn nominal_gain_bound(&self, params: &ControllerParams) -> Result<Vec<f64>, DesignError> {
+        let (_, disturbance_seed) = self.plant_of(0)?;
+        let form = BoundForm::Nominal(self.task.uncertainty);
+        self.gain_bound(params, &self.nominal, disturbance_seed, &form)
+    }
+
+    fn gain_bound(
+        &self,
+        params: &ControllerParams,
+        truth: &Model,
+        disturbance_seed: u64,
+        form: &BoundForm<'_>,
+    ) -> Result<Vec<f64>, DesignError> {
+        let n = self.nominal.nq();
+        let options = &self.task.options;
+        let reference = self.task.reference.as_reference();
+        // A controller of its own: stepping it at the reference mutates only this copy.
+        let mut probe = params.build(&self.nominal)?;
+        let mut disturbance = self.disturbance(disturbance_seed);
+        let mut truth_data = modex_dynamics::Data::new(truth);
+        let mut nominal_data = modex_dynamics::Data::new(&self.nominal);
+        let (mut q, mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        let (mut tau_plant, mut tau_d, mut bias) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        let mut required = vec![0.0_f64; n];
+        let ts = options.control_period();
+        let samples = (options.duration / ts).round() as u64;
+        let stride = samples.div_ceil(GAIN_CHECK_POINTS).max(1);
+        let mut k = 0;
+        while k <= samples {
+            let t = k as f64 * ts;
+            k += stride;
+            reference.sample(t, &mut q, &mut qd, &mut qdd);
+            let out = probe.step(&modex_control::ControlInput {
+                q: &q,
+                qd: &qd,
+                q_desired: &q,
+                qd_desired: &qd,
+                qdd_desired: &qdd,
+                sample_time: ts,
+            })?;
+            tau_plant.copy_from_slice(modex_dynamics::rnea(truth, &mut truth_data, &q, &qd, &qdd)?);
+            disturbance.torque(t, &mut tau_d);
+            if matches!(form, BoundForm::Sufficient(_)) {
+                bias.copy_from_slice(modex_dynamics::nonlinear_effects(
+                    &self.nominal,
+                    &mut nominal_data,
+                    &q,
+                    &qd,
+                )?);
+            }
+            let m = modex_dynamics::crba(&self.nominal, &mut nominal_data, &q)?;
+            for i in 0..n {
+                // The plant is M q̈ + h = u − τ_d: exact tracking needs u = τ_plant + τ_d.
+                let lumped = tau_plant[i] + tau_d[i] - out.equivalent[i];
+                let inertia = m[i * n + i];
+                let bound = match *form {
+                    BoundForm::Sufficient(rates) => GainConditionTerms {
+                        inertia,
+                        reference_acceleration: out.reference_acceleration[i].abs(),
+                        nominal_bias: bias[i].abs(),
+                        lumped_uncertainty: lumped.abs(),
+                        coupling: (0..n)
+                            .filter(|&j| j != i)
+                            .map(|j| m[i * n + j].abs() * qdd[j].abs())
+                            .sum(),
+                        reaching_rate: rates[i],
+                        equivalent_control: out.equivalent[i].abs(),
+                    }
+                    .minimal_switching_gain(),
+                    BoundForm::Diagonal(rates) => {
+                        diagonal_switching_gain(lumped, inertia, rates[i])
+                    }
+                    BoundForm::Nominal(delta) => lumped.abs() + delta * tau_plant[i].abs(),
+                };
+                required[i] = required[i].max(bound);
+            }
+        }
+        Ok(required)
     }
 
     /// The score of a controller's draws (in draw order).
@@ -404,6 +640,7 @@ impl TaskEvaluator {
         let mut chattering = Vec::with_capacity(draws.len());
         let (mut violation, mut diverged) = (0.0, 0);
         let mut utilisation: Option<f64> = None;
+        let mut gain_ratio: Option<f64> = None;
         for d in draws {
             let e = d
                 .last_cycle_rms_error
@@ -416,6 +653,17 @@ impl TaskEvaluator {
             if let RunStatus::Diverged(_) = d.status {
                 diverged += 1;
                 violation += 1.0 + (1.0 - d.time / duration).clamp(0.0, 1.0);
+            }
+            for r in &d.gain_ratio {
+                if !r.is_finite() {
+                    // A bound that is not a number is no evidence the condition holds.
+                    violation += 1.0;
+                    continue;
+                }
+                gain_ratio = Some(gain_ratio.map_or(*r, |x: f64| x.max(*r)));
+                if *r > 1.0 {
+                    violation += r - 1.0;
+                }
             }
             if let Some(limits) = &scoring.torque_limit {
                 for (u, l) in d.effort_max.iter().zip(limits) {
@@ -451,6 +699,7 @@ impl TaskEvaluator {
             },
             diverged_draws: diverged,
             torque_utilisation: utilisation,
+            gain_ratio,
         }
     }
 
@@ -485,6 +734,11 @@ impl TuningProblem {
         let evaluator = TaskEvaluator::new(config.task.clone(), config.scoring.clone())?;
         let n = evaluator.nominal().nq();
         config.controller.validate(n)?;
+        if !config.scoring.gain_condition.is_none()
+            && config.controller.switching_gain_cap().is_none()
+        {
+            return Err(no_switching_gain(&config.controller));
+        }
         if config.parameters.is_empty() {
             return Err(DesignError::Empty {
                 what: "parameters (the searched controller parameters)",
@@ -536,15 +790,12 @@ impl TuningProblem {
                 .map(|v| if corner { v.upper } else { v.lower })
                 .collect();
             let params = apply(&config, &genes)?;
-            params.validate(n).map_err(|e| {
-                DesignError::invalid(
-                    format!(
-                        "parameters ({} bounds)",
-                        if corner { "upper" } else { "lower" }
-                    ),
-                    f64::NAN,
-                    format!("a controller the law accepts: {e}"),
-                )
+            params.validate(n).map_err(|e| DesignError::Inconsistent {
+                field: format!(
+                    "parameters ({} bounds)",
+                    if corner { "upper" } else { "lower" }
+                ),
+                problem: format!("must give a controller the law accepts: {e}"),
             })?;
         }
         Nsga2::new(variables.clone(), SENSES.to_vec(), config.search.clone())?;
@@ -608,6 +859,17 @@ impl TuningProblem {
         params: &ControllerParams,
     ) -> Result<(Vec<DrawOutcome>, Assessment), DesignError> {
         self.evaluator.evaluate(params)
+    }
+}
+
+/// A gain condition asked of a law without a switching gain.
+fn no_switching_gain(params: &ControllerParams) -> DesignError {
+    DesignError::Inconsistent {
+        field: "scoring.gain_condition".into(),
+        problem: format!(
+            "{} has no switching gain to bound: the condition applies to smc and belbic_smc_law_a/b",
+            params.kind()
+        ),
     }
 }
 
@@ -803,127 +1065,228 @@ struct Checkpoint {
     config_hash: String,
     nsga2: Nsga2,
     /// Every candidate told so far, with its score, by id.
-    scored: Vec<(CandidateId, Vec<f64>, Assessment)>,
+    scored: Vec<Scored>,
 }
 
 const CHECKPOINT_FORMAT: &str = "modex-tuning-checkpoint/1";
 
-/// Runs the tuning search: the base controller first, then `search.generations + 1`
-/// generations, each a [`TuningSweep`] run in-process. With `checkpoint`, the state is
-/// written there (atomically) after every generation, and a run finding a checkpoint of the
-/// same config continues from it — bit-identically to an uninterrupted run; a checkpoint of
-/// another config is an error (nothing is overwritten). `progress` sees each finished
-/// generation.
-pub fn tune(
-    problem: &TuningProblem,
-    checkpoint: Option<&Path>,
-    mut progress: impl FnMut(u32, &[(CandidateId, Vec<f64>, Assessment)]),
-) -> Result<TuningReport, DesignError> {
-    let config = problem.config();
-    let hash = modex_sweep::config_hash(config)?.to_string();
-    let (mut nsga, mut scored) = match checkpoint.filter(|p| p.exists()) {
-        Some(path) => {
-            let c = read_checkpoint(path)?;
-            if c.config_hash != hash {
-                return Err(DesignError::Checkpoint {
-                    path: path.to_path_buf(),
-                    problem: format!(
-                        "it belongs to another tuning config (hash {}, this one {hash}); \
-                         remove it or choose another output folder",
-                        c.config_hash
-                    ),
-                });
+/// A scored candidate: its id, its genes (decision variables as searched) and its score.
+pub type Scored = (CandidateId, Vec<f64>, Assessment);
+
+/// A tuning search between two generations: the NSGA-II state and every score so far.
+/// [`tune`] loops over it in one process; a cluster advances it one generation at a time —
+/// every shard builds the same [`TuningRun::pending`] sweep from the same checkpoint, runs
+/// its tasks, and one merge step [`TuningRun::advance`]s and saves (`cargo xtask tune
+/// --shard`, `--merge`).
+#[derive(Clone, Debug)]
+pub struct TuningRun<'p> {
+    problem: &'p TuningProblem,
+    hash: String,
+    nsga: Nsga2,
+    scored: Vec<Scored>,
+}
+
+impl<'p> TuningRun<'p> {
+    /// The search from its initial population, or from `checkpoint` when that file exists —
+    /// refused when it belongs to another config (nothing is overwritten).
+    pub fn open(
+        problem: &'p TuningProblem,
+        checkpoint: Option<&Path>,
+    ) -> Result<Self, DesignError> {
+        let config = problem.config();
+        let hash = modex_sweep::config_hash(config)?.to_string();
+        let (nsga, scored) = match checkpoint.filter(|p| p.exists()) {
+            Some(path) => {
+                let c = read_checkpoint(path)?;
+                if c.config_hash != hash {
+                    return Err(DesignError::Checkpoint {
+                        path: path.to_path_buf(),
+                        problem: format!(
+                            "it belongs to another tuning config (hash {}, this one {hash}); \
+                             remove it or choose another output folder",
+                            c.config_hash
+                        ),
+                    });
+                }
+                (c.nsga2, c.scored)
             }
-            (c.nsga2, c.scored)
+            None => (
+                Nsga2::new(
+                    problem.variables().to_vec(),
+                    SENSES.to_vec(),
+                    config.search.clone(),
+                )?,
+                Vec::new(),
+            ),
+        };
+        Ok(Self {
+            problem,
+            hash,
+            nsga,
+            scored,
+        })
+    }
+
+    /// The config hash the run is tied to.
+    #[must_use]
+    pub fn config_hash(&self) -> &str {
+        &self.hash
+    }
+
+    /// The generation evaluated next (0: the initial population).
+    #[must_use]
+    pub fn generation(&self) -> u32 {
+        self.nsga.generation()
+    }
+
+    /// Whether every generation (`search.generations` after the initial one) is scored.
+    #[must_use]
+    pub fn is_finished(&self) -> bool {
+        self.nsga.generation() as usize > self.problem.config().search.generations
+    }
+
+    /// Every candidate scored so far, by id.
+    #[must_use]
+    pub fn scored(&self) -> &[Scored] {
+        &self.scored
+    }
+
+    /// The next generation's evaluations: its candidates × draws, as a sweep (the same on
+    /// every machine holding the same checkpoint).
+    pub fn pending(&self) -> Result<TuningSweep, DesignError> {
+        let mut nsga = self.nsga.clone();
+        TuningSweep::new(TuningSweepConfig {
+            tuning: self.problem.config().clone(),
+            candidates: nsga.ask().to_vec(),
+        })
+    }
+
+    /// Scores the pending generation from its sweep's outputs (in task order) and runs the
+    /// survival; returns the candidates just scored.
+    pub fn advance(
+        &mut self,
+        sweep: &TuningSweep,
+        outputs: &[TuningTaskOutput],
+    ) -> Result<&[Scored], DesignError> {
+        let candidates = self.nsga.ask().to_vec();
+        if sweep.config().candidates != candidates
+            || sweep.config().tuning != *self.problem.config()
+        {
+            return Err(DesignError::Inconsistent {
+                field: "tuning sweep".into(),
+                problem: format!(
+                    "it is not generation {}'s of this run: build it with TuningRun::pending",
+                    self.generation()
+                ),
+            });
         }
-        None => (
-            Nsga2::new(
-                problem.variables().to_vec(),
-                SENSES.to_vec(),
-                config.search.clone(),
-            )?,
-            Vec::new(),
-        ),
-    };
-    let (_, baseline) = problem.evaluate(&config.controller)?;
-    while nsga.generation() as usize <= config.search.generations {
-        let generation = nsga.generation();
-        let candidates = nsga.ask().to_vec();
-        let sweep = TuningSweep::new(TuningSweepConfig {
-            tuning: config.clone(),
-            candidates: candidates.clone(),
-        })?;
-        let outputs = modex_sweep::run_all(&sweep)?;
-        let assessed = sweep.assess(&outputs)?;
+        let assessed = sweep.assess(outputs)?;
         let (objectives, violations): (Vec<Vec<f64>>, Vec<f64>) = assessed
             .iter()
             .map(|(_, a)| (a.objectives.to_vec(), a.violation))
             .unzip();
-        nsga.tell_constrained(objectives, violations)?;
-        let start = scored.len();
-        scored.extend(
+        self.nsga.tell_constrained(objectives, violations)?;
+        let start = self.scored.len();
+        self.scored.extend(
             candidates
                 .iter()
                 .zip(&assessed)
                 .map(|(c, (_, a))| (c.id, c.variables.clone(), a.clone())),
         );
+        Ok(&self.scored[start..])
+    }
+
+    /// Writes the state to `path` atomically (what [`TuningRun::open`] resumes from).
+    pub fn save(&self, path: &Path) -> Result<(), DesignError> {
+        modex_sweep::write_json_atomic(
+            path,
+            &Checkpoint {
+                format: CHECKPOINT_FORMAT.into(),
+                config_hash: self.hash.clone(),
+                nsga2: self.nsga.clone(),
+                scored: self.scored.clone(),
+            },
+        )?;
+        Ok(())
+    }
+
+    /// The report of the run so far; `baseline` is the base controller's score on the same
+    /// draws (`TuningProblem::evaluate` of the config's controller).
+    pub fn report(&self, baseline: Assessment) -> Result<TuningReport, DesignError> {
+        let config = self.problem.config();
+        let report = self.nsga.report();
+        let tuned = |ind: &crate::nsga2::Individual| -> Result<TunedController, DesignError> {
+            let assessment = self
+                .scored
+                .iter()
+                .find(|(id, _, _)| *id == ind.candidate.id)
+                .map(|(_, _, a)| a.clone())
+                .ok_or(DesignError::Empty {
+                    what: "the score of a surviving candidate (checkpoint incomplete)",
+                })?;
+            Ok(TunedController {
+                id: ind.candidate.id,
+                values: config
+                    .parameters
+                    .iter()
+                    .zip(&ind.candidate.variables)
+                    .map(|(p, &g)| p.value(g))
+                    .collect(),
+                params: self.problem.params_of(&ind.candidate.variables)?,
+                assessment,
+            })
+        };
+        let population = report
+            .population
+            .iter()
+            .map(tuned)
+            .collect::<Result<Vec<_>, _>>()?;
+        let mut front: Vec<TunedController> = report
+            .pareto_front()
+            .into_iter()
+            .map(tuned)
+            .collect::<Result<_, _>>()?;
+        front.sort_by(|a, b| {
+            a.assessment.objectives[0]
+                .total_cmp(&b.assessment.objectives[0])
+                .then(a.id.cmp(&b.id))
+        });
+        Ok(TuningReport {
+            config_hash: self.hash.clone(),
+            generations: report.generations,
+            evaluations: report.evaluations,
+            baseline,
+            front,
+            population,
+        })
+    }
+}
+
+/// Runs the tuning search: the base controller first, then `search.generations + 1`
+/// generations, each a [`TuningSweep`] run in-process. With `checkpoint`, the state is
+/// written there (atomically) after every generation, and a run finding a checkpoint of the
+/// same config continues from it — bit-identically to an uninterrupted run; a checkpoint of
+/// another config is refused. `progress` gets each generation and its candidates' scores.
+pub fn tune(
+    problem: &TuningProblem,
+    checkpoint: Option<&Path>,
+    mut progress: impl FnMut(u32, &[Scored]),
+) -> Result<TuningReport, DesignError> {
+    let mut run = TuningRun::open(problem, checkpoint)?;
+    let (_, baseline) = problem.evaluate(&problem.config().controller)?;
+    while !run.is_finished() {
+        let generation = run.generation();
+        let sweep = run.pending()?;
+        let outputs = modex_sweep::run_all(&sweep)?;
+        run.advance(&sweep, &outputs)?;
         if let Some(path) = checkpoint {
-            modex_sweep::write_json_atomic(
-                path,
-                &Checkpoint {
-                    format: CHECKPOINT_FORMAT.into(),
-                    config_hash: hash.clone(),
-                    nsga2: nsga.clone(),
-                    scored: scored.clone(),
-                },
-            )?;
+            run.save(path)?;
         }
+        let scored = run.scored();
+        let start = scored.len() - sweep.config().candidates.len();
         progress(generation, &scored[start..]);
     }
-    let report = nsga.report();
-    let tuned = |ind: &crate::nsga2::Individual| -> Result<TunedController, DesignError> {
-        let assessment = scored
-            .iter()
-            .find(|(id, _, _)| *id == ind.candidate.id)
-            .map(|(_, _, a)| a.clone())
-            .ok_or(DesignError::Empty {
-                what: "the score of a surviving candidate (checkpoint incomplete)",
-            })?;
-        Ok(TunedController {
-            id: ind.candidate.id,
-            values: config
-                .parameters
-                .iter()
-                .zip(&ind.candidate.variables)
-                .map(|(p, &g)| p.value(g))
-                .collect(),
-            params: problem.params_of(&ind.candidate.variables)?,
-            assessment,
-        })
-    };
-    let population = report
-        .population
-        .iter()
-        .map(tuned)
-        .collect::<Result<Vec<_>, _>>()?;
-    let mut front: Vec<TunedController> = report
-        .pareto_front()
-        .into_iter()
-        .map(tuned)
-        .collect::<Result<_, _>>()?;
-    front.sort_by(|a, b| {
-        a.assessment.objectives[0]
-            .total_cmp(&b.assessment.objectives[0])
-            .then(a.id.cmp(&b.id))
-    });
-    Ok(TuningReport {
-        config_hash: hash,
-        generations: report.generations,
-        evaluations: report.evaluations,
-        baseline,
-        front,
-        population,
-    })
+    run.report(baseline)
 }
 
 fn read_checkpoint(path: &Path) -> Result<Checkpoint, DesignError> {
