@@ -5,6 +5,7 @@
 
 use crate::figures::{Series, front_plot};
 use crate::output::write_atomic;
+use crate::reproduce::single_link::{C2Evidence, first_last};
 use crate::reproduce::{Claim, Config, Error, Outcome, verdict};
 use modex_design_opt::tuning::{
     Assessment, EqualChattering, TunedController, TuningReport, at_equal_chattering, knee, tune,
@@ -47,10 +48,82 @@ pub struct E8Tuned {
     pub budget: (usize, usize, u64),
     /// Law B's front against SMC's at equal chattering.
     pub equal_chattering: EqualChattering,
+    /// Claim C2 on the tuned controllers, per draw.
+    pub c2: TunedC2,
     /// Wall time of both searches (s): a measurement.
     pub wall_time_s: f64,
     /// The claims.
     pub claims: Vec<Claim>,
+}
+
+/// C2 on tuned gains: law B's knee against the SMC of least error that chatters no more
+/// (SMC's knee when none does), run on every draw of the search.
+#[derive(Clone, Debug, Serialize)]
+pub struct TunedC2 {
+    /// Law B's knee: its decision variables' values.
+    pub law_b: Vec<f64>,
+    /// Law B's knee: its (error, chattering).
+    pub law_b_objectives: [f64; 2],
+    /// The SMC chosen: its decision variables' values.
+    pub smc: Vec<f64>,
+    /// The SMC chosen: its (error, chattering).
+    pub smc_objectives: [f64; 2],
+    /// Per draw: law B's per-joint first and last cycle RMS errors.
+    pub law_b_cycles: Vec<String>,
+    /// Per draw: SMC's per-joint first and last cycle RMS errors.
+    pub smc_cycles: Vec<String>,
+    /// Per draw: the evidence.
+    pub draws: Vec<C2Evidence>,
+}
+
+impl TunedC2 {
+    fn describe(&self) -> String {
+        format!(
+            "law B's knee (error {:.3e}, chattering {:.3e}) first → last cycle RMS per joint {}; SMC (error {:.3e}, chattering {:.3e}) {}",
+            self.law_b_objectives[0],
+            self.law_b_objectives[1],
+            self.law_b_cycles.join(" | "),
+            self.smc_objectives[0],
+            self.smc_objectives[1],
+            self.smc_cycles.join(" | "),
+        )
+    }
+}
+
+/// Runs the controllers C2 compares on every draw (an empty study when a front is empty).
+fn c2_runs(laws: &[TunedLaw], problems: &[TuningProblem]) -> Result<TunedC2, Error> {
+    let mut c2 = TunedC2 {
+        law_b: Vec::new(),
+        law_b_objectives: [f64::NAN; 2],
+        smc: Vec::new(),
+        smc_objectives: [f64::NAN; 2],
+        law_b_cycles: Vec::new(),
+        smc_cycles: Vec::new(),
+        draws: Vec::new(),
+    };
+    let Some(b) = &laws[0].knee else {
+        return Ok(c2);
+    };
+    let chattering = b.assessment.objectives[1];
+    // The front is sorted by increasing error: the first that chatters no more is the best.
+    let Some(smc) = laws[1]
+        .front
+        .iter()
+        .find(|t| t.assessment.objectives[1] <= chattering)
+        .or(laws[1].knee.as_ref())
+    else {
+        return Ok(c2);
+    };
+    (c2.law_b, c2.law_b_objectives) = (b.values.clone(), b.assessment.objectives);
+    (c2.smc, c2.smc_objectives) = (smc.values.clone(), smc.assessment.objectives);
+    for d in 0..problems[0].config().task.draws {
+        let rb = problems[0].evaluator().run_report(&b.params, d)?;
+        let rs = problems[1].evaluator().run_report(&smc.params, d)?;
+        c2.law_b_cycles.push(first_last(&rb));
+        c2.smc_cycles.push(first_last(&rs));
+        c2.draws.push(C2Evidence::of(&rb, &rs));
+    }
+    Ok(c2)
 }
 
 fn tuned(report: TuningReport, label: String) -> TunedLaw {
@@ -70,7 +143,7 @@ pub fn run(config: &Config) -> Result<E8Tuned, Error> {
     let start = std::time::Instant::now();
     let budget = config.budget.pick(FULL, (4, 0, 1));
     let dir = crate::output::workspace_root().join("fixtures/tuning");
-    let mut laws = Vec::new();
+    let (mut laws, mut problems) = (Vec::new(), Vec::new());
     for file in CONFIGS {
         let mut c = load_tuning_file(&dir.join(file)).map_err(|e| Error::Input(e.to_string()))?;
         (c.search.population, c.search.generations, c.task.draws) = budget;
@@ -81,7 +154,9 @@ pub fn run(config: &Config) -> Result<E8Tuned, Error> {
         let problem = TuningProblem::new(c)?;
         let report = tune(&problem, None, |_, _| {})?;
         laws.push(tuned(report, label));
+        problems.push(problem);
     }
+    let c2 = c2_runs(&laws, &problems)?;
     let cmp = at_equal_chattering(&laws[0].front, &laws[1].front);
     let better = cmp.first_better();
     let printed_worse = laws[0].printed.objectives[0] > laws[1].printed.objectives[0];
@@ -90,6 +165,7 @@ pub fn run(config: &Config) -> Result<E8Tuned, Error> {
             l.printed.objectives[0] / k.assessment.objectives[0]
         })
     };
+    let c2_holds = !c2.draws.is_empty() && c2.draws.iter().all(C2Evidence::holds);
     let claims = vec![Claim::new(
         "E8-C1-tuned",
         "BELBIC-SMC gives smaller tracking errors than SMC (both tuned, at equal chattering)",
@@ -106,10 +182,29 @@ pub fn run(config: &Config) -> Result<E8Tuned, Error> {
             knee_ratio(&laws[0]),
             knee_ratio(&laws[1]),
         ),
+    ), Claim::new(
+        "E8-C2-tuned",
+        "BELBIC-SMC starts with larger errors that converge to zero through learning; SMC's do not converge (tuned: law B's knee against the best SMC at no more chattering)",
+        verdict::under_assumptions_if(c2_holds),
+        format!(
+            "{}; the same C2 criteria as E8 on each of the {} draws: {}",
+            c2.describe(),
+            c2.draws.len(),
+            c2.draws
+                .iter()
+                .enumerate()
+                .map(|(d, e)| format!(
+                    "draw {d}: larger start {}, law B converges (last < 0.1·first) {}, SMC stuck (last > 0.5·first on a joint) {}",
+                    e.larger_start, e.converges, e.smc_stuck
+                ))
+                .collect::<Vec<_>>()
+                .join("; ")
+        ),
     )];
     Ok(E8Tuned {
         laws,
         budget,
+        c2,
         equal_chattering: cmp,
         wall_time_s: start.elapsed().as_secs_f64(),
         claims,
@@ -171,19 +266,23 @@ impl Outcome for E8Tuned {
             &marks,
         )?;
         let mut md = format!(
-            "# E8 with tuned gains\n\nEach law searched by NSGA-II (population {}, {} generations, {} draws of ±10 %; {:.0} s). Fronts: `fronts.csv`.\n\n| law | printed: error, chattering | knee: error, chattering |\n|---|---|---|\n",
+            "# E8 with tuned gains\n\nEach law searched by NSGA-II (population {}, {} generations, {} draws of ±10 %; {:.0} s). Fronts: `fronts.csv`. Gain ratio: the switching gain the Lyapunov condition asks for over the one used (worst joint and draw; the search keeps it ≤ 1).\n\n| law | printed: error, chattering, gain ratio | knee: error, chattering, gain ratio |\n|---|---|---|\n",
             self.budget.0, self.budget.1, self.budget.2, self.wall_time_s
         );
         for l in &self.laws {
+            let ratio = |a: &Assessment| a.gain_ratio.map_or("-".into(), |r| format!("{r:.3}"));
             let _ = writeln!(
                 md,
-                "| {} | {:.3e}, {:.3e} | {} |",
+                "| {} | {:.3e}, {:.3e}, {} | {} |",
                 l.label,
                 l.printed.objectives[0],
                 l.printed.objectives[1],
+                ratio(&l.printed),
                 l.knee.as_ref().map_or("-".into(), |k| format!(
-                    "{:.3e}, {:.3e}",
-                    k.assessment.objectives[0], k.assessment.objectives[1]
+                    "{:.3e}, {:.3e}, {}",
+                    k.assessment.objectives[0],
+                    k.assessment.objectives[1],
+                    ratio(&k.assessment)
                 ))
             );
         }
@@ -196,6 +295,7 @@ impl Outcome for E8Tuned {
                 c.levels[k], c.first_error[k], c.second_error[k]
             );
         }
+        let _ = write!(md, "\n## C2 on tuned gains\n\n{}\n", self.c2.describe());
         write_atomic(&dir.join("report.md"), md.as_bytes())
     }
 }
@@ -220,5 +320,11 @@ mod tests {
                 .zip(&cmp.second_error)
                 .all(|(b, s)| b < s);
         assert_eq!(r.claims[0].verdict, verdict::under_assumptions_if(all));
+        // C2 from its per-draw evidence, each of which follows the cycles it reports.
+        assert_eq!(r.c2.draws.len(), 1);
+        assert_eq!(
+            r.claims[1].verdict,
+            verdict::under_assumptions_if(r.c2.draws.iter().all(C2Evidence::holds))
+        );
     }
 }

@@ -183,6 +183,47 @@ fn first_cycle(r: &RunReport, j: usize) -> f64 {
         .unwrap_or(f64::NAN)
 }
 
+/// The three parts of claim C2 ("BELBIC-SMC starts with larger errors that converge to zero
+/// through learning; SMC's do not converge") on one BELBIC-SMC run and one SMC run of the
+/// same plant, read from their per-cycle RMS errors.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub struct C2Evidence {
+    /// Law B's first cycle is worse than SMC's on every joint.
+    pub larger_start: bool,
+    /// Law B's last cycle is below 0.1 × its first on every joint.
+    pub converges: bool,
+    /// SMC's last cycle is above 0.5 × its first on some joint ("do not converge properly").
+    pub smc_stuck: bool,
+}
+
+impl C2Evidence {
+    /// The evidence of a BELBIC-SMC run and an SMC run (three joints).
+    pub fn of(belbic: &RunReport, smc: &RunReport) -> Self {
+        let (last, first) = (last_cycle, first_cycle);
+        let n = belbic.joints.len().min(smc.joints.len());
+        Self {
+            larger_start: (0..n).all(|j| first(belbic, j) > first(smc, j)),
+            converges: (0..n).all(|j| last(belbic, j) < 0.1 * first(belbic, j)),
+            smc_stuck: (0..n).any(|j| last(smc, j) > 0.5 * first(smc, j)),
+        }
+    }
+
+    /// All three parts.
+    pub fn holds(&self) -> bool {
+        self.larger_start && self.converges && self.smc_stuck
+    }
+}
+
+/// Per joint, the first and the last cycle's RMS error of a run, formatted.
+pub fn first_last(r: &RunReport) -> String {
+    let n = r.joints.len();
+    let row = |f: fn(&RunReport, usize) -> f64| {
+        let v: Vec<String> = (0..n).map(|j| format!("{:.3e}", f(r, j))).collect();
+        format!("({})", v.join(", "))
+    };
+    format!("{} → {}", row(first_cycle), row(last_cycle))
+}
+
 fn fmt3(f: &dyn Fn(usize) -> f64) -> String {
     format!("({:.2e}, {:.2e}, {:.2e})", f(0), f(1), f(2))
 }
@@ -235,10 +276,11 @@ pub fn run(config: &Config) -> Result<SingleLinkComparison, Error> {
     // Claims.
     let (last, first) = (last_cycle, first_cycle);
     let c1 = (0..3).all(|j| last(law_b, j) < last(smc, j));
-    let c2_larger_start = (0..3).all(|j| first(law_b, j) > first(smc, j));
-    let c2_converge = (0..3).all(|j| last(law_b, j) < 0.1 * first(law_b, j));
-    // "SMC errors do not converge properly": its last cycle is not much better than its first.
-    let c2_smc_stuck = (0..3).any(|j| last(smc, j) > 0.5 * first(smc, j));
+    let C2Evidence {
+        larger_start: c2_larger_start,
+        converges: c2_converge,
+        smc_stuck: c2_smc_stuck,
+    } = C2Evidence::of(law_b, smc);
     let c3 = (0..3).all(|j| law_b.joints[j].robust_tv_rate < smc.joints[j].robust_tv_rate);
     let ts = options(false, 0).control_period();
     let conc: Vec<(f64, f64)> = law_b
