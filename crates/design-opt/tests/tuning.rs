@@ -384,3 +384,57 @@ fn a_file_reference_is_the_trajectory_it_holds() {
     let msg = parse(&missing).unwrap_err().to_string();
     assert!(msg.contains("needs trajectory"), "{msg}");
 }
+
+#[test]
+fn a_generation_with_a_failed_controller_shards_and_merges() {
+    // Law B's learning rates far above the E8 file's box blow its orbitofrontal gains up to
+    // ∞: the controller output fails, and that draw's Divergence has no value (NaN), which
+    // the shard file must carry through to the merge (it once came back as null).
+    let text = format!(
+        "{}[controller]\nlaw = \"belbic-smc-b\"\nsliding_slope = 5.0\nemotional_gain = [4.0, 2.0, 1.5]\n\
+         boundary_layer = [0.05, 0.5, 0.5]\nsensory_weight = 100.0\namygdala_rate = 1000.0\n\
+         orbitofrontal_rate = 1000.0\n\
+         [[parameter]]\nname = \"orbitofrontal_rate\"\nlower = 500.0\nupper = 1000.0\n\
+         [scoring]\nerror_scale = [0.001, 0.01, 0.01]\n[search]\npopulation = 4\ngenerations = 0\n",
+        task("disturbance = \"eq78\"\nuncertainty = 0.1\ndraws = 2\nseed = 5")
+    );
+    let p = problem(&text);
+    let mut nsga = Nsga2::new(
+        p.variables().to_vec(),
+        tuning::SENSES.to_vec(),
+        p.config().search.clone(),
+    )
+    .unwrap();
+    let sweep = TuningSweep::new(TuningSweepConfig {
+        tuning: p.config().clone(),
+        candidates: nsga.ask().to_vec(),
+    })
+    .unwrap();
+    let all = run_all(&sweep).unwrap();
+    assert!(
+        all.iter().any(|o| matches!(
+            &o.outcome.status,
+            modex_sim::RunStatus::Diverged(d) if d.value.is_nan()
+        )),
+        "the case this test is about: a draw whose controller failed"
+    );
+    let dir = fresh_dir("failed-controller");
+    for i in 0..2 {
+        run_shard(&sweep, Shard::new(i, 2).unwrap(), &dir).unwrap();
+    }
+    let merged: modex_sweep::Merged<tuning::TuningTaskOutput> = merge_dir(&dir, None).unwrap();
+    // NaN ≠ NaN: compare as written.
+    assert_eq!(
+        serde_json::to_string(&merged.results).unwrap(),
+        serde_json::to_string(&all).unwrap()
+    );
+    let scores = |r: &[tuning::TuningTaskOutput]| -> Vec<tuning::Assessment> {
+        sweep
+            .assess(r)
+            .unwrap()
+            .into_iter()
+            .map(|(_, a)| a)
+            .collect()
+    };
+    assert_eq!(scores(&merged.results), scores(&all));
+}

@@ -38,7 +38,9 @@ pub struct Divergence {
     pub quantity: String,
     /// The joint, when the quantity is per joint.
     pub joint: Option<usize>,
-    /// The offending value.
+    /// The offending value (NaN when there is none, e.g. a controller that failed); JSON
+    /// keeps NaN and ±∞ as strings.
+    #[serde(with = "modex_sweep::float_json")]
     pub value: f64,
     /// A step size to try instead (s).
     pub suggested_step: f64,

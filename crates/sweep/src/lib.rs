@@ -53,6 +53,7 @@
 //! ```
 
 mod error;
+pub mod float_json;
 
 pub use error::SweepError;
 use rayon::prelude::*;
@@ -577,6 +578,21 @@ pub fn run_shard<S: Sweep>(
             .map(|(&task, result)| TaskResult { task, result })
             .collect(),
     };
+    // serde_json writes a non-finite f64 as null, which the merge cannot read back: refuse
+    // such a file here, where the run that made it is known, not at the merge.
+    let text = serde_json::to_string(&file).map_err(|e| SweepError::Json {
+        path: path.clone(),
+        message: e.to_string(),
+    })?;
+    if let Err(e) = serde_json::from_str::<ShardFile<S::Output>>(&text) {
+        return Err(SweepError::Json {
+            path,
+            message: format!(
+                "the results do not read back from JSON ({e}): a non-finite number written as null? \
+                 (give such a field #[serde(with = \"modex_sweep::float_json\")])"
+            ),
+        });
+    }
     write_json_atomic(&path, &file)?;
     Ok(ShardOutcome::Written {
         path,
@@ -827,6 +843,67 @@ mod tests {
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).expect("a temporary folder");
         dir
+    }
+
+    /// Task t's result is 1/t: task 0's is +∞.
+    struct Reciprocals<const ENCODED: bool>;
+
+    #[derive(Serialize, serde::Deserialize)]
+    struct Plain(f64);
+
+    #[derive(Serialize, serde::Deserialize)]
+    struct Encoded(#[serde(with = "crate::float_json")] f64);
+
+    impl Sweep for Reciprocals<false> {
+        const KIND: &'static str = "reciprocals";
+        type Config = u64;
+        type Output = Plain;
+        type Error = std::convert::Infallible;
+        fn config(&self) -> &u64 {
+            &3
+        }
+        fn seed(&self) -> u64 {
+            0
+        }
+        fn task_count(&self) -> u64 {
+            3
+        }
+        fn run_task(&self, task: u64) -> Result<Plain, Self::Error> {
+            Ok(Plain(1.0 / task as f64))
+        }
+    }
+
+    impl Sweep for Reciprocals<true> {
+        const KIND: &'static str = "reciprocals";
+        type Config = u64;
+        type Output = Encoded;
+        type Error = std::convert::Infallible;
+        fn config(&self) -> &u64 {
+            &3
+        }
+        fn seed(&self) -> u64 {
+            0
+        }
+        fn task_count(&self) -> u64 {
+            3
+        }
+        fn run_task(&self, task: u64) -> Result<Encoded, Self::Error> {
+            Ok(Encoded(1.0 / task as f64))
+        }
+    }
+
+    #[test]
+    fn a_shard_that_would_not_read_back_is_refused_when_written() {
+        let dir = fresh_dir("non-finite");
+        let shard = Shard { index: 0, count: 1 };
+        let e = run_shard(&Reciprocals::<false>, shard, &dir).unwrap_err();
+        assert!(e.to_string().contains("non-finite"), "{e}");
+        assert!(shard_files(&dir).unwrap().is_empty(), "nothing written");
+        // Encoded, the same results write, merge and read back as they were.
+        run_shard(&Reciprocals::<true>, shard, &dir).unwrap();
+        let merged: Merged<Encoded> = merge_dir(&dir, None).unwrap();
+        assert_eq!(merged.results[0].0, f64::INFINITY);
+        assert_eq!(merged.results[2].0, 0.5);
     }
 
     #[test]
