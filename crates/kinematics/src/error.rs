@@ -126,6 +126,24 @@ impl LocatedError {
     }
 }
 
+/// The key whose value begins at `span`: `velocity` in `joint = { velocity = 1e400 }`, read
+/// from the text before the span on its line (`None` when the span is not a value).
+#[must_use]
+pub fn key_at(text: &str, span: &Range<usize>) -> Option<String> {
+    let before = text.get(..span.start)?;
+    let line = &before[before.rfind('\n').map_or(0, |i| i + 1)..];
+    let lhs = line.trim_end().strip_suffix('=')?.trim_end();
+    // The key is the run of key characters ending the left-hand side (a byte index after a
+    // character, so multi-byte text before it cannot split one).
+    let start = lhs
+        .char_indices()
+        .rev()
+        .find(|&(_, c)| !(c.is_alphanumeric() || matches!(c, '_' | '-' | '.' | '"')))
+        .map_or(0, |(i, c)| i + c.len_utf8());
+    let key = lhs[start..].trim_matches('"');
+    (!key.is_empty()).then(|| key.to_string())
+}
+
 /// A config file's name and text, for errors located at a key's span and the range checks
 /// every file format makes (mission sections, tuning files).
 #[derive(Clone, Copy, Debug)]
@@ -147,6 +165,31 @@ impl SourceText<'_> {
         problem: impl Into<String>,
     ) -> Box<LocatedError> {
         LocatedError::at(self.file, self.text, span, key, value, problem)
+    }
+
+    /// The text parsed as TOML into `T`. A syntax or schema error is located; when it sits in
+    /// a value (a number that overflows, an integer out of range, a wrong type), the error
+    /// also names the key and the value as written, which the TOML parser's message does not.
+    pub fn parse_toml<T: serde::de::DeserializeOwned>(&self) -> Result<T, Box<LocatedError>> {
+        toml::from_str(self.text).map_err(|e| {
+            let span = e.span().unwrap_or(0..0);
+            let message = e.message().trim().to_string();
+            match key_at(self.text, &span) {
+                Some(key) => {
+                    // The value as written, when short enough to read in one line (not a
+                    // whole table a missing field was reported on).
+                    let value = self.text.get(span.clone()).unwrap_or("").trim();
+                    let value = if value.len() <= 40 && !value.contains('\n') {
+                        value
+                    } else {
+                        ""
+                    };
+                    self.error(&span, key, value, message)
+                }
+                // serde names unknown and missing fields in its message: keep it whole.
+                None => self.error(&span, "", "", message),
+            }
+        })
     }
 
     /// The value when finite and > 0, else an error naming `key`, the value and the `unit`

@@ -331,12 +331,7 @@ pub fn parse_robot_str(text: &str, file: &str) -> Result<LoadedRobot, Box<RobotF
         text,
         spans: HashMap::new(),
     };
-    let raw: FileRobot = toml::from_str(text).map_err(|e| {
-        let span = e.span().unwrap_or(0..0);
-        let msg = e.message().trim().to_string();
-        // serde names unknown and missing fields in the message; keep it whole.
-        ctx.error(span, "", "", msg)
-    })?;
+    let raw: FileRobot = crate::error::SourceText { file, text }.parse_toml()?;
     ctx.record("name", &raw.name);
     let gravity = match &raw.gravity {
         Some(g) => {

@@ -162,10 +162,19 @@ fn validate_joint(
         return Err(invalid(key, b.mass, "a mass must be > 0 kg"));
     }
     if b.mass > MAX_MASS {
+        // Grams only when the value in grams would be a plausible mass.
+        let hint = if b.mass / 1000.0 <= MAX_MASS {
+            format!(
+                "; this looks like grams (did you mean {:?} kg?)",
+                b.mass / 1000.0
+            )
+        } else {
+            String::new()
+        };
         return Err(invalid(
             key,
             b.mass,
-            format!("masses are in kg and must be <= {MAX_MASS} kg; this looks like grams"),
+            format!("masses are in kg and must be <= {MAX_MASS} kg{hint}"),
         ));
     }
     // A body denser than 1e5 kg/m³ (five times tungsten) was almost surely given in grams;

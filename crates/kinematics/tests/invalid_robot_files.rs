@@ -211,3 +211,26 @@ fn every_valid_robot_file_loads() {
     }
     assert!(report.is_empty(), "valid robot files failed:\n{report}");
 }
+
+/// The grams hint only where the value in grams is a plausible mass.
+#[test]
+fn a_mass_is_called_grams_only_when_it_could_be() {
+    let path = fixtures("invalid").join("87-mass-absurd-not-grams.toml");
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{e}"));
+    let absurd = parse_robot_str(&text, "87.toml")
+        .err()
+        .map(|e| e.to_string())
+        .unwrap_or_default();
+    assert!(
+        absurd.contains("must be <= 1000 kg") && !absurd.contains("grams"),
+        "{absurd}"
+    );
+    let grams = parse_robot_str(&text.replace("mass = 1e308", "mass = 5000.0"), "g.toml")
+        .err()
+        .map(|e| e.to_string())
+        .unwrap_or_default();
+    assert!(
+        grams.contains("this looks like grams (did you mean 5.0 kg?)"),
+        "{grams}"
+    );
+}

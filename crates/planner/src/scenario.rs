@@ -1027,10 +1027,8 @@ pub fn parse_mission_str<M: DeserializeOwned, C: DeserializeOwned, P: Deserializ
     robots_dir: &Path,
 ) -> Result<(Scenario, MissionSections<M, C, P>), Located> {
     let ctx = Ctx { file, text };
-    let raw: FileScenario<M, C, P> = toml::from_str(text).map_err(|e| {
-        let span = e.span().unwrap_or(0..0);
-        ctx.error(&span, "", "", e.message().trim().to_string())
-    })?;
+    let raw: FileScenario<M, C, P> =
+        modex_kinematics::error::SourceText { file, text }.parse_toml()?;
     let name = raw.name.get_ref().trim().to_string();
     if name.is_empty() {
         return Err(ctx.error(

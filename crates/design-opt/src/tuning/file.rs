@@ -194,10 +194,7 @@ pub fn parse_tuning_str(text: &str, file: &str, dir: &Path) -> Result<TuningConf
         source: SourceText { file, text },
         dir,
     };
-    let raw: FileTuning = toml::from_str(text).map_err(|e| {
-        let span = e.span().unwrap_or(0..0);
-        ctx.error(&span, "", "", e.message().trim().to_string())
-    })?;
+    let raw: FileTuning = ctx.source.parse_toml().map_err(DesignError::File)?;
     let name = raw.name.get_ref().trim().to_string();
     if name.is_empty() || name.contains(['/', '\\']) {
         return Err(ctx.error(
