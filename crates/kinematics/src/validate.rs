@@ -80,6 +80,22 @@ pub fn validate_description(desc: &RobotDescription) -> Result<Vec<Warning>, Kin
             problem: "the robot needs a non-empty name".into(),
         });
     }
+    // The name becomes an XML attribute in the URDF and MJCF exports, and XML 1.0 has no
+    // escape for control characters or the noncharacters U+FFFE/U+FFFF.
+    if let Some(c) = desc
+        .name
+        .chars()
+        .find(|c| c.is_control() || matches!(c, '\u{fffe}' | '\u{ffff}'))
+    {
+        return Err(KinematicsError::InvalidDescription {
+            key: "name".into(),
+            value: format!("{:?}", desc.name),
+            problem: format!(
+                "a name is printable text; {:?} (U+{:04X}) is a control character no URDF or MJCF file can hold",
+                c, c as u32
+            ),
+        });
+    }
     for (i, &g) in desc.gravity.iter().enumerate() {
         finite(&format!("gravity[{i}]"), g)?;
         if g.abs() > 1000.0 {

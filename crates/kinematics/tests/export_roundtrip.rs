@@ -177,3 +177,58 @@ proptest! {
         prop_assert!(check_mjcf(&model).is_ok());
     }
 }
+
+/// Every element, attribute and character of `text` as an XML 1.0 parser reads them; the
+/// `name` attribute of the root element.
+fn parse_xml(text: &str) -> Result<String, String> {
+    let mut root_name = None;
+    for event in xml::reader::EventReader::from_str(text) {
+        match event.map_err(|e| format!("XML: {e}"))? {
+            xml::reader::XmlEvent::StartElement { attributes, .. } if root_name.is_none() => {
+                root_name = Some(
+                    attributes
+                        .iter()
+                        .find(|a| a.name.local_name == "name" || a.name.local_name == "model")
+                        .map(|a| a.value.clone())
+                        .unwrap_or_default(),
+                );
+            }
+            _ => {}
+        }
+    }
+    root_name.ok_or_else(|| "no root element".to_string())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+    /// Any printable name (markup characters, quotes, any script) exports to URDF and MJCF
+    /// that an XML parser reads, and reads back as the same name.
+    #[test]
+    fn exports_of_any_accepted_name_parse_as_xml(
+        robot in modex_kinematics::strategies::robot(4),
+        name in "[a-z][\\PC]{0,24}",
+    ) {
+        let mut robot = robot;
+        robot.name = name.clone();
+        let model = Model::from_description(&robot).expect("a printable name is accepted");
+        for (format, text) in [("urdf", to_urdf(&model)), ("mjcf", to_mjcf(&model))] {
+            let read = parse_xml(&text);
+            prop_assert_eq!(read.as_deref(), Ok(name.as_str()), "{}", format);
+        }
+    }
+
+    /// A name with a control character is refused where it is given, never exported.
+    #[test]
+    fn a_name_with_a_control_character_is_refused(
+        robot in modex_kinematics::strategies::robot(2),
+        at in 0usize..8,
+        c in prop::sample::select(vec!['\u{0}', '\u{7}', '\u{1b}', '\n', '\t', '\u{7f}', '\u{85}']),
+    ) {
+        let mut robot = robot;
+        let mut name: Vec<char> = "robot-name".chars().collect();
+        name.insert(at.min(name.len()), c);
+        robot.name = name.into_iter().collect();
+        let e = Model::from_description(&robot).expect_err("a control character is refused");
+        prop_assert!(e.to_string().contains("control character"), "{}", e);
+    }
+}
