@@ -83,8 +83,37 @@ pub fn eval(model: &Model, states: &[State]) -> Result<Value, String> {
         let (aba_dq, aba_dqd, minverse) = modex_dynamics::aba_derivatives(model, d, &s.q, qd, tau)
             .map_err(err)
             .map(|(dq, dqd, minv)| (square(dq), square(dqd), square(minv)))?;
+        // A result that overflowed is an error naming it and the state, never a `null`
+        // printed as if it were an answer.
+        let tool_pose = tool.to_homogeneous();
+        let flat = |m: &[Vec<f64>]| m.concat();
+        let links_flat: Vec<f64> = links.iter().flatten().flatten().copied().collect();
+        for (name, values) in [
+            ("tool_pose", tool_pose.iter().flatten().copied().collect()),
+            ("link_poses", links_flat),
+            ("jacobian_space", flat(&j)),
+            ("mass_matrix", flat(&mass)),
+            ("rnea", rnea.clone()),
+            ("aba", aba.clone()),
+            ("nonlinear_effects", h.clone()),
+            ("gravity", g.clone()),
+            ("coriolis_matrix", flat(&c)),
+            ("rnea_dq", flat(&rnea_dq)),
+            ("rnea_dqd", flat(&rnea_dqd)),
+            ("gravity_dq", flat(&gravity_dq)),
+            ("aba_dq", flat(&aba_dq)),
+            ("aba_dqd", flat(&aba_dqd)),
+            ("minverse", flat(&minverse)),
+        ] {
+            if let Some((k, v)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+                return Err(format!(
+                    "state {i}: `{name}`[{k}] = {v} is not finite: the state overflows f64 in this algorithm (q = {:?}, qd = {:?}, qdd = {:?}, tau = {:?})",
+                    s.q, qd, qdd, tau
+                ));
+            }
+        }
         out.push(json!({
-            "tool_pose": tool.to_homogeneous(),
+            "tool_pose": tool_pose,
             "link_poses": links,
             "jacobian_space": j,
             "mass_matrix": mass,

@@ -60,6 +60,11 @@ fn eval_rejects_bad_states_with_a_message() {
             "qd has 1 entries",
         ),
         (r#"[{"q": [0, 0, 0, 0, 0, 0, 1e999]}]"#, "states.json:1:"),
+        // Finite inputs whose results overflow: named, not printed as null.
+        (
+            r#"[{"q": [0, 0, 0, 0, 0, 0, 0], "qd": [1e308, 1e308, 1e308, 1e308, 1e308, 1e308, 1e308]}]"#,
+            "is not finite: the state overflows f64",
+        ),
     ] {
         let states = tmp("bad-states.json");
         std::fs::write(&states, text).unwrap();
