@@ -6,8 +6,8 @@
 // Test helpers abort on a setup error; there is no caller to hand it to.
 #![allow(clippy::unwrap_used)]
 
-use modex_design_opt::tuning::{self, TuningReport, TuningSweep, TuningSweepConfig};
-use modex_design_opt::{DesignError, Nsga2, TuningConfig, TuningProblem, parse_tuning_str};
+use modex_design_opt::tuning::{self, TuningReport};
+use modex_design_opt::{DesignError, TuningConfig, TuningProblem, parse_tuning_str};
 use modex_sweep::{Shard, merge_dir, run_all, run_shard};
 use std::path::{Path, PathBuf};
 
@@ -151,17 +151,11 @@ fn threads_shards_and_a_resumed_run_give_the_same_front() {
     assert_eq!(one, two);
 
     // A generation as 4 shards, merged, scores as the whole sweep in one process.
-    let mut nsga = Nsga2::new(
-        p.variables().to_vec(),
-        tuning::SENSES.to_vec(),
-        p.config().search.clone(),
-    )
-    .unwrap();
-    let sweep = TuningSweep::new(TuningSweepConfig {
-        tuning: p.config().clone(),
-        candidates: nsga.ask().to_vec(),
-    })
-    .unwrap();
+    // Generation 0's evaluations, as every shard of a cluster run builds them.
+    let sweep = tuning::TuningRun::open(&p, None)
+        .unwrap()
+        .pending()
+        .unwrap();
     let dir = fresh_dir("shards");
     for i in 0..4 {
         run_shard(&sweep, Shard::new(i, 4).unwrap(), &dir).unwrap();
@@ -399,17 +393,11 @@ fn a_generation_with_a_failed_controller_shards_and_merges() {
         task("disturbance = \"eq78\"\nuncertainty = 0.1\ndraws = 2\nseed = 5")
     );
     let p = problem(&text);
-    let mut nsga = Nsga2::new(
-        p.variables().to_vec(),
-        tuning::SENSES.to_vec(),
-        p.config().search.clone(),
-    )
-    .unwrap();
-    let sweep = TuningSweep::new(TuningSweepConfig {
-        tuning: p.config().clone(),
-        candidates: nsga.ask().to_vec(),
-    })
-    .unwrap();
+    // Generation 0's evaluations, as every shard of a cluster run builds them.
+    let sweep = tuning::TuningRun::open(&p, None)
+        .unwrap()
+        .pending()
+        .unwrap();
     let all = run_all(&sweep).unwrap();
     assert!(
         all.iter().any(|o| matches!(
