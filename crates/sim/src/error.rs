@@ -68,7 +68,7 @@ pub enum SimError {
         /// What is wrong and what is allowed.
         problem: String,
     },
-    /// A joint trajectory file cannot be read or used (see [`crate::trajectory_file`]).
+    /// A joint trajectory CSV (the `trajectory_file` module's format) cannot be read or used.
     #[error("{file}{}: {problem}", line.map_or(String::new(), |l| format!(": line {l}")))]
     TrajectoryFile {
         /// The file.
