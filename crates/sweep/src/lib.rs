@@ -845,8 +845,8 @@ mod tests {
         dir
     }
 
-    /// Task t's result is 1/t: task 0's is +∞.
-    struct Reciprocals<const ENCODED: bool>;
+    /// Task t's result is 1/t (task 0's is +∞), as output type `O`.
+    struct Reciprocals<O>(std::marker::PhantomData<O>);
 
     #[derive(Serialize, serde::Deserialize)]
     struct Plain(f64);
@@ -854,29 +854,22 @@ mod tests {
     #[derive(Serialize, serde::Deserialize)]
     struct Encoded(#[serde(with = "crate::float_json")] f64);
 
-    impl Sweep for Reciprocals<false> {
-        const KIND: &'static str = "reciprocals";
-        type Config = u64;
-        type Output = Plain;
-        type Error = std::convert::Infallible;
-        fn config(&self) -> &u64 {
-            &3
-        }
-        fn seed(&self) -> u64 {
-            0
-        }
-        fn task_count(&self) -> u64 {
-            3
-        }
-        fn run_task(&self, task: u64) -> Result<Plain, Self::Error> {
-            Ok(Plain(1.0 / task as f64))
+    impl From<f64> for Plain {
+        fn from(x: f64) -> Self {
+            Self(x)
         }
     }
 
-    impl Sweep for Reciprocals<true> {
+    impl From<f64> for Encoded {
+        fn from(x: f64) -> Self {
+            Self(x)
+        }
+    }
+
+    impl<O: Serialize + DeserializeOwned + Send + Sync + From<f64>> Sweep for Reciprocals<O> {
         const KIND: &'static str = "reciprocals";
         type Config = u64;
-        type Output = Encoded;
+        type Output = O;
         type Error = std::convert::Infallible;
         fn config(&self) -> &u64 {
             &3
@@ -887,8 +880,8 @@ mod tests {
         fn task_count(&self) -> u64 {
             3
         }
-        fn run_task(&self, task: u64) -> Result<Encoded, Self::Error> {
-            Ok(Encoded(1.0 / task as f64))
+        fn run_task(&self, task: u64) -> Result<O, Self::Error> {
+            Ok(O::from(1.0 / task as f64))
         }
     }
 
@@ -896,11 +889,17 @@ mod tests {
     fn a_shard_that_would_not_read_back_is_refused_when_written() {
         let dir = fresh_dir("non-finite");
         let shard = Shard { index: 0, count: 1 };
-        let e = run_shard(&Reciprocals::<false>, shard, &dir).unwrap_err();
+        let e =
+            run_shard(&Reciprocals::<Plain>(std::marker::PhantomData), shard, &dir).unwrap_err();
         assert!(e.to_string().contains("non-finite"), "{e}");
         assert!(shard_files(&dir).unwrap().is_empty(), "nothing written");
         // Encoded, the same results write, merge and read back as they were.
-        run_shard(&Reciprocals::<true>, shard, &dir).unwrap();
+        run_shard(
+            &Reciprocals::<Encoded>(std::marker::PhantomData),
+            shard,
+            &dir,
+        )
+        .unwrap();
         let merged: Merged<Encoded> = merge_dir(&dir, None).unwrap();
         assert_eq!(merged.results[0].0, f64::INFINITY);
         assert_eq!(merged.results[2].0, 0.5);

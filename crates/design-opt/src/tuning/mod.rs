@@ -601,11 +601,16 @@ impl TaskEvaluator {
                     &qd,
                 )?);
             }
-            let m = modex_dynamics::crba(&self.nominal, &mut nominal_data, &q)?;
+            // M₀ only where the bound reads it (the nominal form needs no inertia).
+            let m: &[f64] = if matches!(form, BoundForm::Nominal(_)) {
+                &[]
+            } else {
+                modex_dynamics::crba(&self.nominal, &mut nominal_data, &q)?
+            };
             for i in 0..n {
                 // The plant is M q̈ + h = u − τ_d: exact tracking needs u = τ_plant + τ_d.
                 let lumped = tau_plant[i] + tau_d[i] - out.equivalent[i];
-                let inertia = m[i * n + i];
+                let inertia = m.get(i * n + i).copied().unwrap_or(0.0);
                 let bound = match *form {
                     BoundForm::Sufficient(rates) => GainConditionTerms {
                         inertia,
